@@ -34,7 +34,7 @@ import numpy as np
 import scipy.linalg
 
 from .sea.encounter import encounter_frequency
-from .statespace import LinearModel, _psd_factor
+from .statespace import LinearModel, psd_factor
 
 __all__ = [
     "StateSpaceTruth",
@@ -160,7 +160,7 @@ class StateSpaceTruth:
         self.Ad = disc.Ad
         P = model.stationary_covariance()
         self.stationary_covariance = P
-        self.stationary_factor = _psd_factor(P)
+        self.stationary_factor = psd_factor(P)
         self.L, self.noise_truncation_error = self._noise_factor(disc.Qd, P, noise_rtol)
         # Contiguous transposes: the hot loop right-multiplies row-major (N, n) blocks.
         self._AdT = np.ascontiguousarray(self.Ad.T)

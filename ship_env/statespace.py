@@ -49,10 +49,10 @@ class DiscreteModel:
     @property
     def noise_factor(self) -> np.ndarray:
         """A matrix L with L L' = Qd (Cholesky where possible, eigen otherwise), shape (n, n)."""
-        return _psd_factor(self.Qd)
+        return psd_factor(self.Qd)
 
 
-def _psd_factor(Q: np.ndarray) -> np.ndarray:
+def psd_factor(Q: np.ndarray) -> np.ndarray:
     """Factor a symmetric positive semi-definite matrix as L L' (robust to exact zeros)."""
     Q = 0.5 * (Q + Q.T)
     try:

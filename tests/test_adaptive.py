@@ -7,7 +7,9 @@ import pytest
 
 from agents.cli import main
 from predictors import AdaptivePredictor, KalmanPredictor, UpCrossingEstimator
-from ship_env import sensitivity as study
+from ship_env.motion import bank
+from ship_env.studies import adaptive as study
+from ship_env.vessels import catalog
 from ship_env.sea import SeaState
 
 DT = 0.1
@@ -29,9 +31,9 @@ def test_upcrossing_period_of_a_sinusoid_is_exact() -> None:
 
 
 @pytest.fixture(scope="module")
-def heave_pitch() -> tuple[study.Setup, AdaptivePredictor]:
-    setup = study.make_setup("heave-pitch")
-    return setup, study.adaptive_predictor("heave-pitch")
+def heave_pitch() -> tuple[bank.FilterSetup, AdaptivePredictor]:
+    setup = bank.make_setup("heave-pitch")
+    return setup, bank.adaptive_predictor("heave-pitch")
 
 
 def test_upcrossing_recovers_a_known_modal_frequency(heave_pitch) -> None:
@@ -54,8 +56,8 @@ def test_upcrossing_recovers_a_known_modal_frequency(heave_pitch) -> None:
 def test_calibration_is_not_the_wave_spectrum_formula(heave_pitch) -> None:
     """The sensor's Tz (response, encounter frequency) differs from the wave spectrum's 0.710 Tp."""
     setup, _ = heave_pitch
-    grid = study.bank_grid()
-    channel, w, tz = study.best_channel(setup, grid)
+    grid = bank.bank_grid()
+    channel, w, tz = bank.best_channel(setup, grid)
     assert channel == "heave"
     wave_tz = 0.710 * 2 * np.pi / w
     assert np.max(np.abs(tz / wave_tz - 1)) > 0.1
@@ -77,8 +79,8 @@ def test_adaptive_converges_on_a_sea_30_percent_off(heave_pitch) -> None:
     setup, adaptive = heave_pitch
     truth = 0.7 * NOMINAL
     record = study.simulate_sea(setup, [truth], 6000, 4, np.random.default_rng(11))
-    matched = setup.predictor(study.build_model("heave-pitch", SeaState(3.048, 2 * np.pi / truth)).linear)
-    nominal = setup.predictor(study.build_model("heave-pitch", SeaState.from_code(5)).linear)
+    matched = setup.predictor(catalog.build_model("heave-pitch", SeaState(3.048, 2 * np.pi / truth)).linear)
+    nominal = setup.predictor(catalog.build_model("heave-pitch", SeaState.from_code(5)).linear)
     forecasts, estimates = study._run_methods(setup, adaptive, nominal, matched, record)
     assert np.all(np.abs(estimates["mmae"][:, 600:] / truth - 1) < 0.05)
     lag, start = int(round(5.0 / DT)), 2000

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ship_env import motion as M
-from ship_env.motion import DeckMotion, MotionConfig, SeaRange
+from ship_env.motion import designs
+from ship_env.motion import DEFAULT_SPEED, DeckMotion, MotionConfig, SeaRange
 from ship_env.sea import SeaState
 
 # A batch and its one-env copies run the same arithmetic on the same draws, but BLAS
@@ -61,7 +61,7 @@ def test_shapes_dtypes_and_finite():
     std = dm.forecast_std[0]
     assert np.all(np.diff(std, axis=0) > -1e-12)
     assert np.all(std[-1] < 1.001 * dm.motion_std[0])
-    np.testing.assert_allclose(dm.sea_params[0], [cfg.sea.hs, cfg.sea.peak_period, 135.0, 4.7])
+    np.testing.assert_allclose(dm.sea_params[0], [cfg.sea.hs, cfg.sea.peak_period, 135.0, DEFAULT_SPEED])
 
 
 def test_step_before_reset_raises():
@@ -239,11 +239,11 @@ def test_forecast_matrices_match_predictors_forecaster():
     from predictors import Forecaster, SteadyStateKalman
 
     cfg = MotionConfig()
-    ctx = M._Context(cfg)
+    ctx = designs.DesignCache(cfg)
     key = (cfg.sea, cfg.speed, cfg.heading)
     model, truth = ctx.model(key), ctx.truth(key)
     kf = SteadyStateKalman(truth.Ad, truth.Qd, model.C[4:], ctx.R_filter)
-    F, std = M._forecasts(truth.Ad, truth.Qd, model.C[:4], cfg.horizon_steps, kf.P_post)
+    F, std = designs._forecasts(truth.Ad, truth.Qd, model.C[:4], cfg.horizon_steps, kf.P_post)
     ref = Forecaster(model.A, model.B @ model.B.T, model.C[:4], cfg.horizons, kf.P_post)
     scale = np.abs(ref.matrix).max(axis=1, keepdims=True)
     assert np.all(np.abs(F.T - ref.matrix) <= 1e-8 * scale)
@@ -305,7 +305,7 @@ def test_random_seas_on_grid_cached_and_equal_to_fixed_path():
     # generators skip those four uniforms.
     sea = SeaState.from_code(5)
     fixed_range = SeaRange(hs=(sea.hs, sea.hs), peak_period=(sea.peak_period,) * 2,
-                           heading=(135.0, 135.0), speed=(4.7, 4.7))
+                           heading=(135.0, 135.0), speed=(DEFAULT_SPEED, DEFAULT_SPEED))
     a = DeckMotion(MotionConfig(sea_range=fixed_range, horizons=SHORT), 2)
     b = DeckMotion(MotionConfig(horizons=SHORT), 2)
     a.reset(rngs([8, 9]))

@@ -11,7 +11,7 @@ import pytest
 
 from agents.cli import main
 from predictors import predictable_horizon
-from ship_env import predictability as study
+from ship_env.studies import predictability as study
 from ship_env.sea import SeaState
 
 SEA5 = SeaState.from_code(5)

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 from agents.cli import main
-from ship_env import sensitivity as study
+from ship_env.motion import bank
+from ship_env.studies import sensitivity as study
+from ship_env.vessels import catalog
 from ship_env.sea import SeaState
 
 
@@ -93,10 +95,10 @@ def test_swell_must_be_modelled(payload) -> None:
 
 def test_mismatched_theory_agrees_with_monte_carlo() -> None:
     """Design on sea state 5, truth 20 % lower modal frequency: exact theory vs simulation (white noise)."""
-    setup = study.make_setup("heave-pitch")
+    setup = bank.make_setup("heave-pitch")
     nominal = SeaState.from_code(5)
-    truth = study.build_model("heave-pitch", replace(nominal, peak_period=nominal.peak_period / 0.8)).linear
-    design = study.build_model("heave-pitch", nominal).linear
+    truth = catalog.build_model("heave-pitch", replace(nominal, peak_period=nominal.peak_period / 0.8)).linear
+    design = catalog.build_model("heave-pitch", nominal).linear
     theory = setup.error_pct(setup.predictor(design), truth)
     simulated = study.monte_carlo_mismatch(setup, design, truth, n_records=24, duration_s=600.0, seed=3)
     np.testing.assert_allclose(simulated, theory, rtol=0.05)

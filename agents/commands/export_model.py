@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ship_env import predictability as study
+    from ship_env.studies import predictability as study
     from ship_env.simulate import MeasurementModel
 
     if args.out.suffix != ".npz":

@@ -64,7 +64,7 @@ def _noise_list(text: str) -> list[float]:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from ship_env import predictability as study
+    from ship_env.studies import predictability as study
 
     measured = parse_channels(args.measure)
     if args.noise is not None and not (args.noise >= 0 and np.isfinite(args.noise)):

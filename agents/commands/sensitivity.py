@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ship_env import sensitivity as study
+    from ship_env.studies import sensitivity as study
 
     measured = None if args.measure is None else parse_channels(args.measure)
     if args.measure is not None and measured is None:
@@ -92,7 +92,7 @@ def _report(args: argparse.Namespace, stem: str, payload: dict, markdown: str, f
 
 
 def _run_adaptive(args: argparse.Namespace, sea, measured) -> int:
-    from ship_env import sensitivity as study
+    from ship_env.studies import adaptive as study
 
     if args.swell_hs is not None or args.swell_peak_period is not None:
         raise ValueError("--swell-hs/--swell-peak-period apply to the sensitivity study, not --adaptive")

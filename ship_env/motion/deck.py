@@ -38,588 +38,28 @@ buffers that later steps overwrite: copy them to keep them.
 from __future__ import annotations
 
 import itertools
-from collections import OrderedDict
-from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
-import scipy.linalg
 
-from predictors import SteadyStateKalman
-from .sea import SeaState
-from .sea.state import HS_RANGE, PEAK_PERIOD_RANGE
-from .sea.encounter import encounter_frequency
-from .simulate import MeasurementModel, SpectralTruth, StateSpaceTruth
-from .statespace import LinearModel, _psd_factor
-from .vessels.particulars import FLIGHT_DECK_SPOT
+from ship_env.motion.config import MotionConfig
+from ship_env.motion.designs import DesignCache, TruthDesign, frozen
+from ship_env.sea import SeaState
+from ship_env.sea.encounter import encounter_frequency
+from ship_env.simulate import SpectralTruth
 
-__all__ = ["SeaRange", "MotionConfig", "DeckMotion"]
+__all__ = ["DeckMotion"]
 
-PREDICTORS = ("kalman", "none", "oracle", "adaptive")
-TRUTHS = ("state-space", "spectral")
-FILTER_DESIGNS = ("true", "nominal")
-#: Where the task point's motion is measured from: "fixed" (earth-fixed: the deck's own
-#: motion) or "semisub" (a crane hook on the semi-submersible alongside: deck minus hook).
-HOOKS = ("fixed", "semisub")
-
-#: Name given to the task point's outputs in the vessel model ("point_z", "point_vz").
-_POINT = "point"
+#: Wave components per env of the spectral truth (simulate.SpectralTruth's default).
+SPECTRAL_COMPONENTS = 200
+#: predictor="adaptive": log probability of the designs other than the nominal one at
+#: reset (the bank starts sure of the nominal sea; AdaptivePredictor floors p at 1e-300
+#: too), so the first forecasts are the nominal filter's and the rest is learnt on line.
+LOG_UNLIKELY = float(np.log(1e-300))
 #: Steps of noise drawn per env per generator call. A constant (never a function of N)
 #: so that when an env is reset and its unused rows are discarded, the number of draws
 #: an env consumes depends only on its own history, not on the batch it lives in.
 _BLOCK = 256
-#: Cache entries kept per process (about 5 per sea -- vessel, model, truth, filter, start
-#: -- ~0.1 MB a sea): ~400 seas of a range's grid revisit for free, and a long random run
-#: cannot grow memory without bound.
-_CACHE_SIZE = 2048
-#: Measurement-noise variance factor the *filter* assumes when noise_scale = 0. A
-#: Kalman filter needs R > 0; 1e-8 of the nominal variance (1e-4 of the std) is far
-#: below any physical sensor yet keeps the Riccati equation well conditioned.
-_R_FLOOR = 1e-8
-#: Wave components per env of the spectral truth (simulate.SpectralTruth's default).
-_SPECTRAL_COMPONENTS = 200
-#: Spectral truth: the filter is warmed up on past measurements until the forecast error
-#: left from its zero start is below this fraction of the steady forecast std (adds
-#: 1e-4 in variance), or for at most _WARMUP_MAX steps.
-_WARMUP_TOL = 1e-2
-_WARMUP_MAX = 5000
-#: predictor="adaptive": log probability of the designs other than the nominal one at
-#: reset (the bank starts sure of the nominal sea; AdaptivePredictor floors p at 1e-300
-#: too), so the first forecasts are the nominal filter's and the rest is learnt on line.
-_LOG_UNLIKELY = float(np.log(1e-300))
-#: Tolerance, in steps, for a horizon to count as a multiple of dt.
-_HORIZON_TOL = 1e-9
-
-
-# ======================================================================= config
-def _check_choice(name: str, value: object, choices: Sequence[str]) -> str:
-    if value not in choices:
-        raise ValueError(f"{name} = {value!r} is not valid; choose one of {', '.join(map(repr, choices))}")
-    return str(value)
-
-
-def _check_bounds(name: str, value: object, low: float, high: float) -> tuple[float, float]:
-    """A (low, high) tuple inside [low, high] of the valid range, low <= high."""
-    try:
-        lo, hi = (float(v) for v in value)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a (low, high) pair of numbers, got {value!r}") from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and low <= lo <= hi <= high):
-        raise ValueError(f"{name} = {value!r} must satisfy {low} <= low <= high <= {high}")
-    return lo, hi
-
-
-@dataclass(frozen=True)
-class SeaRange:
-    """Random seas, one per episode: each parameter uniform on its (low, high) range.
-
-    Attributes:
-        hs: significant wave height range, m, inside (0, 20].
-        peak_period: peak period range, s, inside [2, 25].
-        heading: wave heading range, deg, inside [0, 360] (180 = head seas).
-        speed: ship speed range, m/s, inside [0, 12].
-        resolution: grid (hs m, peak_period s, heading deg, speed m/s) the draws are
-            rounded to, so that seas repeat and their models come from the cache. The
-            defaults are well inside the predictor's tolerance (the papers find modal
-            frequency errors up to +-20 % harmless; 0.1 s of 8.7 s is 1 %).
-
-    Seas are Bretschneider (the papers' spectrum).
-    """
-
-    hs: tuple[float, float] = (1.0, 5.0)
-    peak_period: tuple[float, float] = (6.0, 12.0)
-    heading: tuple[float, float] = (90.0, 180.0)
-    speed: tuple[float, float] = (0.0, 8.0)
-    resolution: tuple[float, float, float, float] = (0.1, 0.1, 5.0, 0.25)
-
-    def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(self, "hs", _check_bounds("SeaRange.hs", self.hs, 0.0, HS_RANGE[1]))
-        if self.hs[0] <= 0.0:
-            raise ValueError(f"SeaRange.hs = {self.hs!r}: the low bound must be > 0 m (a calm sea has no model)")
-        set_(self, "peak_period", _check_bounds("SeaRange.peak_period", self.peak_period, *PEAK_PERIOD_RANGE))
-        set_(self, "heading", _check_bounds("SeaRange.heading", self.heading, 0.0, 360.0))
-        set_(self, "speed", _check_bounds("SeaRange.speed", self.speed, 0.0, 12.0))
-        res = tuple(float(r) for r in self.resolution)
-        if len(res) != 4 or not all(np.isfinite(r) and r > 0 for r in res):
-            raise ValueError(f"SeaRange.resolution = {self.resolution!r} must be 4 numbers > 0 "
-                             "(hs m, peak_period s, heading deg, speed m/s)")
-        set_(self, "resolution", res)
-
-    def draw(self, rng: np.random.Generator) -> tuple[float, float, float, float]:
-        """One sea (hs m, peak_period s, heading deg, speed m/s) from ``rng.random(4)``."""
-        u = rng.random(4)
-        bounds = (self.hs, self.peak_period, self.heading, self.speed)
-        out = []
-        for (lo, hi), res, ui in zip(bounds, self.resolution, u):
-            v = round(round((lo + ui * (hi - lo)) / res) * res, 9)
-            # Rounding may step just past a bound: the bound itself is then the grid point.
-            out.append(min(max(v, lo), hi))
-        out[2] %= 360.0  # the vessel layer takes headings in [0, 360)
-        return out[0], out[1], out[2], out[3]
-
-
-def _default_sea() -> SeaState:
-    return SeaState.from_code(5)
-
-
-@dataclass(frozen=True)
-class MotionConfig:
-    """What to simulate, measure and forecast. All validated at construction.
-
-    Attributes:
-        sea: the fixed sea (default sea state 5, the papers' sea). Ignored with ``sea_range``.
-        sea_range: a random sea per episode (overrides ``sea``, ``heading``, ``speed``).
-        heading: wave heading, deg (180 head seas, 90 beam seas, 0 following).
-        speed: ship speed, m/s.
-        point: task point (x forward, y to port), m from the centre of gravity; its
-            vertical motion is z - x pitch + y roll. Default: the DD-963's flight-deck
-            spot, ``vessels.particulars.FLIGHT_DECK_SPOT`` (50 m aft of the CG, the
-            landing env's spot too).
-        dt: step, s, in (0, 1].
-        horizons: forecast times, s: positive, strictly increasing, multiples of dt.
-        predictor: "kalman" (filter forecasts), "none" (zeros), "oracle" (the truth) or
-            "adaptive": a bank of steady-state filters designed around ``nominal_sea`` over
-            modal frequencies (``sensitivity.bank_predictor``), weighted on line by their
-            innovation likelihoods (MMAE); it starts each episode from the nominal filter's
-            converged estimate and all weight on the nominal design. Needs a state-space
-            truth and a fixed heading and speed (the bank is built for them).
-        filter_design: "true" (filter built for the episode's sea) or "nominal"
-            (built for ``nominal_sea`` at the episode's heading and speed, which the
-            ship knows; the sea itself is what the operator cannot know).
-        nominal_sea: design sea for "nominal" (default sea state 5).
-        truth: "state-space" (the model is the truth) or "spectral" (random-phase
-            components from the true spectrum; the filter still uses the model).
-        measured: measured output channels of the vessel model.
-        noise_scale: factor on the sensor noise std (0 = perfect sensors), >= 0.
-        hook_on: "fixed" (QUANTITIES are the point's own motion) or "semisub": a crane
-            hook on the generic semi-submersible alongside, both vessels in one state
-            space driven by the same sea (vessels.relative); z and vz become the point
-            minus the hook, roll and pitch stay the ship's. The ship keeps station
-            (speed 0, a sea_range's speed (0, 0)). Measured channels are the ship's
-            ("heave" = its heave at the CG); "rig_"-prefixed names are the rig's.
-        hook_point: (x fwd, y to port) m of the hook from the rig's centre of gravity,
-            rig axes (hook_on="semisub" only).
-        rig_heading: wave heading relative to the rig, deg, [0, 360); None = ``heading``
-            (the two vessels parallel). With a sea_range's heading range it must be
-            None: one fixed rig heading would turn the mooring with every sea.
-    """
-
-    sea: SeaState | None = None
-    sea_range: SeaRange | None = None
-    heading: float = 135.0
-    speed: float = 4.7
-    point: tuple[float, float] = FLIGHT_DECK_SPOT
-    dt: float = 0.1
-    horizons: tuple[float, ...] = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0)
-    predictor: str = "kalman"
-    filter_design: str = "true"
-    nominal_sea: SeaState | None = None
-    truth: str = "state-space"
-    measured: tuple[str, ...] = ("heave", "pitch", "roll")
-    noise_scale: float = 1.0
-    hook_on: str = "fixed"
-    hook_point: tuple[float, float] = (0.0, -45.0)
-    rig_heading: float | None = None
-
-    def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(self, "sea", _default_sea() if self.sea is None else self.sea)
-        set_(self, "nominal_sea", _default_sea() if self.nominal_sea is None else self.nominal_sea)
-        for name in ("sea", "nominal_sea"):
-            if not isinstance(getattr(self, name), SeaState):
-                raise TypeError(f"{name} must be a SeaState, got {type(getattr(self, name)).__name__}")
-        if self.sea_range is not None and not isinstance(self.sea_range, SeaRange):
-            raise TypeError(f"sea_range must be a SeaRange or None, got {type(self.sea_range).__name__}")
-        _check_choice("predictor", self.predictor, PREDICTORS)
-        _check_choice("truth", self.truth, TRUTHS)
-        _check_choice("filter_design", self.filter_design, FILTER_DESIGNS)
-        if self.truth == "spectral" and self.sea_range is not None:
-            raise ValueError("truth = 'spectral' needs a fixed sea: sea_range must be None "
-                             "(simulate.SpectralTruth draws every env's waves from one sea)")
-        dt = _real("dt", self.dt)
-        if not 0.0 < dt <= 1.0:
-            raise ValueError(f"dt = {self.dt!r} s is outside the valid range (0, 1]")
-        set_(self, "dt", dt)
-        set_(self, "heading", _real("heading", self.heading))
-        set_(self, "speed", _real("speed", self.speed))
-        noise = _real("noise_scale", self.noise_scale)
-        if noise < 0.0:
-            raise ValueError(f"noise_scale = {self.noise_scale!r} is outside the valid range [0, inf)")
-        set_(self, "noise_scale", noise)
-        set_(self, "point", _xy("point", self.point))
-        set_(self, "horizons", tuple(float(h) for h in np.atleast_1d(np.asarray(self.horizons, float))))
-        self.horizon_steps  # validates
-        measured = (self.measured,) if isinstance(self.measured, str) else tuple(self.measured)
-        if not measured or len(set(measured)) != len(measured) or not all(isinstance(c, str) for c in measured):
-            raise ValueError(f"measured must be distinct output names, got {self.measured!r}")
-        set_(self, "measured", measured)
-        self._check_hook()
-
-    def _check_hook(self) -> None:
-        """Validate hook_on, hook_point, rig_heading and the station keeping it needs."""
-        set_ = object.__setattr__
-        _check_choice("hook_on", self.hook_on, HOOKS)
-        set_(self, "hook_point", _xy("hook_point", self.hook_point))
-        if self.rig_heading is not None:
-            rig = _real("rig_heading", self.rig_heading)
-            if not 0.0 <= rig < 360.0:
-                raise ValueError(f"rig_heading = {self.rig_heading!r} deg is outside the valid range [0, 360)")
-            set_(self, "rig_heading", rig)
-        if self.hook_on == "fixed":
-            return
-        # The joint model puts both hulls in one encounter frame: the rig's (zero speed).
-        speeds = self.sea_range.speed if self.sea_range is not None else (self.speed, self.speed)
-        if speeds != (0.0, 0.0):
-            what = f"sea_range.speed = {self.sea_range.speed!r}" if self.sea_range is not None \
-                else f"speed = {self.speed!r} m/s"
-            raise ValueError(f"{what} is not valid with hook_on = 'semisub': the ship keeps station alongside "
-                             "the rig, so the speed must be 0 (valid range [0, 0] m/s)")
-        if self.sea_range is not None and self.rig_heading is not None \
-                and self.sea_range.heading[0] != self.sea_range.heading[1]:
-            raise ValueError(f"rig_heading = {self.rig_heading!r} needs a fixed heading, got sea_range.heading = "
-                             f"{self.sea_range.heading!r}; use rig_heading=None (vessels parallel)")
-
-    @property
-    def model_measured(self) -> tuple[str, ...]:
-        """The measured channels' output names in the vessel model.
-
-        The relative model prefixes every ship output with "ship_" (the rig's with
-        "rig_"); users name the ship's sensors as on a lone ship ("heave" at its CG).
-        """
-        if self.hook_on == "fixed":
-            return self.measured
-        return tuple(c if c.startswith(("ship_", "rig_")) else "ship_" + c for c in self.measured)
-
-    @property
-    def horizon_steps(self) -> tuple[int, ...]:
-        """The horizons in steps of dt (validated: positive, increasing, multiples of dt)."""
-        h = np.asarray(self.horizons, dtype=float)
-        if h.size == 0 or not np.all(np.isfinite(h)) or np.any(h <= 0) or np.any(np.diff(h) <= 0):
-            raise ValueError(f"horizons = {self.horizons!r} must be positive and strictly increasing (s)")
-        steps = np.rint(h / self.dt)
-        bad = np.abs(h / self.dt - steps) > _HORIZON_TOL * np.maximum(steps, 1.0)
-        if np.any(bad):
-            raise ValueError(f"horizons {h[bad].tolist()} s are not multiples of dt = {self.dt} s "
-                             f"(within {_HORIZON_TOL:g} steps)")
-        return tuple(int(s) for s in steps)
-
-
-def _xy(name: str, value: object) -> tuple[float, float]:
-    """A point (x fwd, y to port), m: two finite numbers."""
-    try:
-        point = tuple(float(v) for v in value)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be (x, y) in m, got {value!r}") from None
-    if len(point) != 2 or not all(np.isfinite(point)):
-        raise ValueError(f"{name} must be two finite numbers (x fwd, y port) in m, got {value!r}")
-    return point[0], point[1]
-
-
-def _real(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    if not np.isfinite(v):
-        raise ValueError(f"{name} = {value!r} must be finite")
-    return v
-
-
-# ================================================================ sea models
-def _vessel_model(sea: SeaState, speed: float, heading: float, config: MotionConfig) -> Any:
-    """The vessel model in this sea with the task point's outputs ("point_z", "point_vz") added.
-
-    hook_on "fixed": the DD-963 six-DOF model, ``minimal=True`` (the same transfer
-    function with shared low-pass poles: 21 states instead of 25 in bow seas, so every
-    per-step product is ~30 % smaller). "semisub": ship and rig in one sea, the point's
-    outputs relative to the hook (vessels.relative; 0.7-4 s to build, hence the cache).
-    """
-    # The vessel layer imports the sea layer; import late.
-    x, y = config.point
-    if config.hook_on == "semisub":
-        from .vessels.relative import relative_motion_model
-
-        rig_heading = heading if config.rig_heading is None else config.rig_heading
-        return relative_motion_model(sea, rig_heading, ship_heading=heading, hook=config.hook_point,
-                                     spot=(x, y), ship_speed=speed, name=_POINT)
-    from .vessels import six_dof_model
-
-    return six_dof_model(sea, speed, heading, minimal=True).with_deck_point(x, y, _POINT)
-
-
-def _point_names() -> tuple[str, ...]:
-    """Vessel outputs behind DeckMotion.QUANTITIES (z, vz at the point, roll, pitch)."""
-    return (f"{_POINT}_z", f"{_POINT}_vz", "roll", "pitch")
-
-
-def _reduce(model: LinearModel, outputs: Sequence[str]) -> LinearModel:
-    """Keep only the states that the named outputs depend on, with those outputs.
-
-    Why: sway and yaw have no restoring force, so their positions are integrators with
-    no stationary distribution; nothing the task reads depends on them, and dropping
-    them (and any other state no kept state or output reads) makes the model stable
-    and smaller. Exact: a dropped state never feeds a kept one.
-    """
-    C = model.output_matrix(outputs)
-    need = np.any(C != 0.0, axis=0)
-    while True:
-        grown = need | np.any(model.A[need] != 0.0, axis=0)
-        if np.array_equal(grown, need):
-            break
-        need = grown
-    keep = np.flatnonzero(need)
-    names = tuple(model.state_names[i] for i in keep)
-    return LinearModel(model.A[np.ix_(keep, keep)], model.B[keep], C[:, keep], None,
-                       names, model.input_names, tuple(outputs))
-
-
-@dataclass(frozen=True, eq=False)
-class _Truth:
-    """Precomputed state-space truth of one sea (n states, q = 4 + m outputs, r + m normals a step).
-
-    ``[x', outputs'] = x @ T + e @ E = [e, x] @ TE`` with e the step's standard normals
-    (truth noise first, sensor noise last): outputs are the four quantities and the
-    noisy measurements at the new time. TE fuses noise and dynamics into one product.
-    """
-
-    model: LinearModel
-    T: np.ndarray          # (n, n + q)
-    E: np.ndarray          # (r + m, n + q)
-    init: np.ndarray       # (n + m, n + q): [z_x, z_v] -> [x, outputs] for a stationary start
-    P: np.ndarray          # (n, n) stationary covariance
-    Ad: np.ndarray
-    Qd: np.ndarray
-    H: np.ndarray          # (m, n) true measurement matrix
-    R: np.ndarray          # (m, m) true sensor-noise covariance
-    motion_std: np.ndarray  # (4,)
-    r: int                 # truth noise dimension (rank of Qd kept)
-    TE: np.ndarray         # (r + m + n, n + q): [E; T]
-
-
-@dataclass(frozen=True, eq=False)
-class _Filter:
-    """Precomputed steady-state filter and forecasts of one design sea (nf states, m, H)."""
-
-    K_big: np.ndarray      # (m + nf, nf + 4H): [y, x_post] -> [x_post', forecast']
-    F: np.ndarray          # (nf, 4H): x_post -> forecast
-    std: np.ndarray        # (H, 4) forecast-error std from the Riccati covariance
-    K: np.ndarray          # (nf, m)
-    closed_loop: np.ndarray  # (nf, nf)
-    P_post: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class _Start:
-    """Stationary joint start of (truth, estimate): [z_x, z_v, z_e] -> [x, x_hat, outputs].
-
-    The truth's rows (z_x, z_v) are the truth alone's (``_Truth.init``): the estimate enters
-    only through its own normals z_e and its conditional dependence on z_x, so a seed gives
-    the same sea record whatever the predictor.
-    """
-
-    init: np.ndarray       # (n + m + nf, n + nf + q)
-
-
-class _Context:
-    """The config fields every sea model depends on, and the per-process model cache."""
-
-    _cache: "OrderedDict[tuple, object]" = OrderedDict()
-
-    def __init__(self, config: MotionConfig) -> None:
-        self.config = config
-        self.key = (config.dt, config.point, config.measured, config.noise_scale,
-                    config.horizons, config.predictor, config.hook_on, config.hook_point, config.rig_heading)
-        self.outputs = _point_names() + config.model_measured
-        base = MeasurementModel(config.measured, dt=config.dt).noise_covariance(config.dt)
-        self.R_true = config.noise_scale**2 * base
-        self.R_filter = max(config.noise_scale**2, _R_FLOOR) * base
-
-    def _cached(self, kind: str, key: tuple, build: Callable[[], object]) -> Any:
-        full = (kind, self.key, key)
-        cache = _Context._cache
-        hit = cache.get(full)
-        if hit is not None:
-            cache.move_to_end(full)
-            return hit
-        value = build()
-        cache[full] = value
-        if len(cache) > _CACHE_SIZE:
-            cache.popitem(last=False)
-        return value
-
-    def vessel(self, sea_key: tuple) -> Any:
-        """The vessel model (with the task point's outputs) in this (sea, speed, heading)."""
-        sea, speed, heading = sea_key
-        return self._cached("vessel", sea_key, lambda: _vessel_model(sea, speed, heading, self.config))
-
-    def model(self, sea_key: tuple) -> LinearModel:
-        return self._cached("model", sea_key, lambda: _reduce(self.vessel(sea_key).linear, self.outputs))
-
-    def truth(self, sea_key: tuple) -> _Truth:
-        return self._cached("truth", sea_key, lambda: self._build_truth(self.model(sea_key)))
-
-    def filter(self, sea_key: tuple) -> _Filter:
-        return self._cached("filter", sea_key, lambda: self._build_filter(self.truth(sea_key)))
-
-    def start(self, truth_key: tuple, filter_key: tuple) -> _Start:
-        # The closed form needs the filter to be the truth's optimal one: same model, same R.
-        matched = truth_key == filter_key and np.array_equal(self.R_true, self.R_filter)
-        return self._cached("start", (truth_key, filter_key), lambda: self._build_start(
-            self.truth(truth_key), self.filter(filter_key), matched))
-
-    def bank(self, speed: float, heading: float) -> Any:
-        """predictor="adaptive": the AdaptivePredictor around nominal_sea at this speed (m/s)
-        and heading (deg), on this config's model (point, measured, horizons, dt; cached)."""
-        return self._cached("bank", (self.config.nominal_sea, speed, heading),
-                            lambda: self._build_bank(speed, heading))
-
-    def _build_bank(self, speed: float, heading: float) -> Any:
-        # The study layer builds the bank (one construction for its groups and this model);
-        # it imports the vessel layer, hence late.
-        from .sensitivity import Setup, bank_predictor
-
-        cfg = self.config
-        setup = Setup("deck-point", cfg.measured, noise=max(cfg.noise_scale, float(np.sqrt(_R_FLOOR))),
-                      horizons=cfg.horizons, dt=cfg.dt, outputs=_point_names())
-        names = set()
-
-        def model_for(sea: SeaState) -> LinearModel:
-            model = self.model((sea, speed, heading))
-            names.add(model.state_names)
-            return model
-
-        bank = bank_predictor(setup, cfg.nominal_sea, speed, heading, model_for=model_for, upcrossing=False)
-        names.add(self.model((cfg.nominal_sea, speed, heading)).state_names)
-        if len(names) != 1:  # the start copies the nominal estimate into every design
-            raise RuntimeError("the adaptive bank's designs do not share one state vector")
-        return bank
-
-    def warmup(self, filter_key: tuple) -> int:
-        """Steps of filtering after which a zero start no longer shows in the forecasts.
-
-        The forecast error left from starting at x = 0 is F' CL^W x(-W), x ~ N(0, P): W is
-        the first multiple of 50 where its std is below _WARMUP_TOL of the steady one.
-        """
-        def build() -> int:
-            filt, truth = self.filter(filter_key), self.truth(filter_key)
-            A = _psd_factor(truth.P)
-            ref = filt.std.reshape(-1)
-            for W in range(0, _WARMUP_MAX + 1, 50):
-                left = np.sqrt(((filt.F.T @ A) ** 2).sum(axis=1))
-                if np.all(left <= _WARMUP_TOL * ref):
-                    return W
-                for _ in range(50):
-                    A = filt.closed_loop @ A
-            return _WARMUP_MAX
-
-        return self._cached("warmup", filter_key, build)
-
-    # ------------------------------------------------------------- builders
-    def _build_truth(self, model: LinearModel) -> _Truth:
-        dt = self.config.dt
-        # Low-rank noise (simulate's default): a cascade driven by one white noise has a
-        # numerically rank-deficient Qd, so r << n normals per step reproduce the stationary
-        # variances to 1e-6 -- the largest saving at large N. r depends only on the sea, so
-        # an env's draws never depend on the batch it is in.
-        sim = StateSpaceTruth(model, dt, 1)
-        n, m = model.n_states, len(self.config.measured)
-        G = model.C                                   # (q, n): quantities then measurements
-        q = G.shape[0]
-        Lr = _psd_factor(self.R_true) if np.any(self.R_true) else np.zeros((m, m))
-        T = np.hstack([sim.Ad.T, sim.Ad.T @ G.T])
-        r = sim.L.shape[1]
-        E = np.zeros((r + m, n + q))
-        E[:r, :n] = sim.L.T
-        E[:r, n:] = sim.L.T @ G.T
-        E[r:, n + 4:] = Lr.T                          # sensor noise on the measured columns only
-        init = np.zeros((n + m, n + q))
-        S = sim.stationary_factor
-        init[:n, :n] = S.T
-        init[:n, n:] = S.T @ G.T
-        init[n:, n + 4:] = Lr.T
-        P = sim.stationary_covariance
-        Qd = sim.L @ sim.L.T                          # the covariance the truth really has
-        motion_std = np.sqrt(np.clip(np.einsum("in,nk,ik->i", G[:4], P, G[:4]), 0.0, None))
-        return _Truth(model, _frozen(T), _frozen(E), _frozen(init), P, sim.Ad, Qd, G[4:].copy(),
-                      self.R_true, _frozen(motion_std), r, _frozen(np.vstack([E, T])))
-
-    def _build_filter(self, design: _Truth) -> _Filter:
-        """Steady-state filter and forecasts for a design model (its exact discretization)."""
-        C = design.model.C
-        kf = SteadyStateKalman(design.Ad, design.Qd, C[4:], self.R_filter)
-        F, std = _forecasts(design.Ad, design.Qd, C[:4], self.config.horizon_steps, kf.P_post)
-        # [y, x_post] @ K_big = [x_post', x_post' @ F]: update and forecast in one matmul.
-        upd = np.vstack([kf.K.T, kf.closed_loop.T])    # (m + nf, nf)
-        K_big = np.hstack([upd, upd @ F])
-        return _Filter(_frozen(K_big), _frozen(F), _frozen(std), kf.K, kf.closed_loop, kf.P_post)
-
-    def _build_start(self, truth: _Truth, filt: _Filter, matched: bool) -> _Start:
-        """Joint stationary covariance of (x, x_post) for this truth and this filter.
-
-        x_{k+1} = Ad x_k + w_k; x_post_{k+1} = CL x_post_k + K (H x_{k+1} + v_{k+1}).
-        Drawing (x, x_post) from it starts the episode with the filter exactly in steady
-        state, also when it was designed for another sea. For the optimal (matched)
-        filter it is known in closed form: the estimate is uncorrelated with its error,
-        so cov(x_post) = cov(x, x_post) = P - P_post. (Drawing x_post = x + e with e
-        independent of x instead would give the estimate P + P_post of variance.)
-        """
-        n, nf, m = truth.Ad.shape[0], filt.closed_loop.shape[0], truth.H.shape[0]
-        q = 4 + m
-        if matched:
-            D = truth.P - filt.P_post
-            J = np.block([[truth.P, D], [D, D]])
-        else:
-            KH = filt.K @ truth.H
-            A = np.block([[truth.Ad, np.zeros((n, nf))], [KH @ truth.Ad, filt.closed_loop]])
-            B = np.block([[np.eye(n), np.zeros((n, m))], [KH, filt.K]])
-            W = scipy.linalg.block_diag(truth.Qd, truth.R)
-            J = scipy.linalg.solve_discrete_lyapunov(A, B @ W @ B.T)
-        # Truth first: x = S z_x with the truth's own factor S (what every predictor draws),
-        # then the estimate's law given the truth, x_hat = C z_x + S_e z_e, with C S' = J_ex
-        # (cov(x_hat, x)) and S_e S_e' = J_ee - C C' (the conditional covariance): the same
-        # joint distribution as factoring J at once, but the truth's draw does not depend
-        # on whether (or which) estimate is drawn after it.
-        J = 0.5 * (J + J.T)
-        S = truth.init[:n, :n].T                       # (n, n): x = S z_x
-        C = np.linalg.lstsq(S, J[n:, :n].T, rcond=None)[0].T   # (nf, n)
-        S_e = _psd_factor(J[n:, n:] - C @ C.T)         # (nf, nf)
-        init = np.zeros((n + m + nf, n + nf + q))
-        init[:n + m, :n] = truth.init[:, :n]           # [z_x, z_v] -> x
-        init[:n + m, n + nf:] = truth.init[:, n:]      # [z_x, z_v] -> outputs (with sensor noise)
-        init[:n, n:n + nf] = C.T
-        init[n + m:, n:n + nf] = S_e.T
-        return _Start(_frozen(init))
-
-
-def _forecasts(Ad: np.ndarray, Qd: np.ndarray, C: np.ndarray, steps: Sequence[int],
-               P_post: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Forecast matrix (n, k H) and error std (H, k) of outputs C (k, n) ``steps`` ahead.
-
-    The horizons are whole steps, so e^{A T} = Ad^h and the noise integral is
-    Q_h = sum_{j<h} Ad^j Qd Ad'^j: a recursion on the one exact discretization, instead
-    of one matrix exponential per horizon (10x cheaper per sea). Same numbers as
-    predictors.Forecaster (tests compare them): P(T) = Ad^h P_post Ad'^h + Q_h.
-    """
-    n, k = Ad.shape[0], C.shape[0]
-    rows, var = [], []
-    Phi, Q = np.eye(n), np.zeros((n, n))
-    wanted = set(steps)
-    for h in range(1, max(steps) + 1):
-        Phi = Ad @ Phi
-        Q = Ad @ Q @ Ad.T + Qd
-        if h in wanted:
-            CPhi = C @ Phi
-            rows.append(CPhi)
-            var.append(np.einsum("kn,nm,km->k", CPhi, P_post, CPhi) + np.einsum("kn,nm,km->k", C, Q, C))
-    F = np.concatenate(rows, axis=0).T                 # columns (horizon, quantity), row-major
-    return np.ascontiguousarray(F), np.sqrt(np.clip(np.array(var), 0.0, None)).reshape(len(steps), k)
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.setflags(write=False)
-    return a
-
 
 # ================================================================ the batch
 class DeckMotion:
@@ -656,7 +96,7 @@ class DeckMotion:
             raise ValueError(f"n_envs = {n_envs!r} must be an integer >= 1")
         self.config = config
         self.n_envs = N = int(n_envs)
-        self._ctx = _Context(config)
+        self._ctx = DesignCache(config)
         self._steps = np.asarray(config.horizon_steps)
         self._random = config.sea_range is not None
         self._kalman = config.predictor == "kalman"
@@ -739,7 +179,7 @@ class DeckMotion:
             raise RuntimeError(f"adaptive bank designs have {bank.n_design_states} states, the nominal filter {nf}")
         self._bank_x = bank.initial_state(self.n_envs)     # (N, S): G estimates, G log probabilities
         self._bank_mean = np.zeros((self.n_envs, self._H, 4))
-        self._bank_prior = np.full(bank.n_designs, _LOG_UNLIKELY)
+        self._bank_prior = np.full(bank.n_designs, LOG_UNLIKELY)
         self._bank_prior[bank.nominal_index] = 0.0
 
     def _start_bank(self, idx: np.ndarray, x_hat: np.ndarray) -> None:
@@ -768,18 +208,18 @@ class DeckMotion:
             raise ValueError(f"modal_frequency_estimate needs predictor = 'adaptive', got {self.config.predictor!r}")
         return self._bank.modal_frequency(self._bank_x)
 
-    def _init_spectral(self, key: tuple, truth: _Truth) -> None:
+    def _init_spectral(self, key: tuple, truth: TruthDesign) -> None:
         """Spectral truth: random-phase waves through the exact RAO; only sensor noise is drawn.
 
         The truth has no state-space state here (n = r = 0): the ring is fed from
         SpectralTruth.outputs, and the noise rows carry the sensor noise alone.
         """
         self._spec = SpectralTruth(self._ctx.vessel(key), self.config.dt, self.n_envs,
-                                   _SPECTRAL_COMPONENTS)
+                                   SPECTRAL_COMPONENTS)
         self._spec_names = self._ctx.outputs
         self._spec_U = np.zeros((self.n_envs,) + self._spec.draw_shape)
         self._n = self._r = 0
-        self._TE = _frozen(truth.E[truth.r:, -self._q:])  # (m, q): sensor noise only
+        self._TE = frozen(truth.E[truth.r:, -self._q:])  # (m, q): sensor noise only
         self._truth_key = key
 
     def _allocate_state(self, old: dict[str, np.ndarray] | None = None,
@@ -1070,7 +510,7 @@ class DeckMotion:
             rng.standard_normal(out=z[j])
         for i in idx:
             self._plan_episode(int(i), rngs[i])
-        tmp = SpectralTruth(self._spec.vessel, dt, k, _SPECTRAL_COMPONENTS,
+        tmp = SpectralTruth(self._spec.vessel, dt, k, SPECTRAL_COMPONENTS,
                             omega_range=self._spec.omega_range)
         tmp.reset_with_uniforms(U)
         vessel = self._spec.vessel

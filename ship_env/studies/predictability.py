@@ -26,35 +26,10 @@ import numpy as np
 from predictors import Forecaster, KalmanPredictor, theoretical_error_pct
 from ship_env.sea import SeaState, encounter_frequency_band, encounter_spectrum, report_fit
 from ship_env.simulate import MeasurementModel, SpectralTruth, StateSpaceTruth
-from ship_env.vessels import heave_pitch_model, sway_roll_yaw_model
-from ship_env.vessels.relative import relative_motion_model
-from ship_env.vessels.semisub import semisub_heave_pitch_model
+from ship_env.vessels.catalog import DT, GROUPS, build_model
 
-GROUPS: dict[str, tuple[str, ...]] = {
-    "heave-pitch": ("heave", "pitch"),
-    "sway-roll-yaw": ("sway", "roll", "yaw"),
-    # The semi-submersible's heave-pitch (OTC 4388's closing section) and the crane's
-    # relative motion: deck spot minus hook, with the two points' own motions beside it.
-    "semisub": ("heave", "pitch"),
-    "relative": ("relative_z", "ship_spot_z", "rig_hook_z"),
-}
-# The papers' cases (OTC 4388 appendix): 21 ft/s in head seas, 15.5 ft/s at 45 deg off the bow.
-GROUP_DEFAULTS: dict[str, dict[str, float]] = {
-    "heave-pitch": {"speed": 21 * 0.3048, "heading": 180.0},
-    "sway-roll-yaw": {"speed": 15.5 * 0.3048, "heading": 135.0},
-    "semisub": {"speed": 0.0, "heading": 180.0},  # moored; waves along the pontoons
-    "relative": {"speed": 0.0, "heading": 135.0},  # ship alongside, both 45 deg off the waves
-}
-# Measured channels when the user asks for "the group's motions".
-DEFAULT_MEASURED: dict[str, tuple[str, ...]] = {
-    "heave-pitch": ("heave", "pitch"),
-    "sway-roll-yaw": ("sway", "roll", "yaw"),
-    "semisub": ("heave", "pitch"),
-    "relative": ("ship_spot_z", "rig_hook_z"),
-}
 DEFAULT_HORIZONS = tuple(np.round(np.arange(0.0, 10.0 + 1e-9, 0.5), 10))
 FULL_STATE = "full-state"
-DT = 0.1  # s: sampling step of the filter and the Monte Carlo records
 FILTER_TRANSIENT_S = 60.0  # s skipped before scoring (the paper starts predicting at t = 40 s)
 # Noise scale of the papers' "large noise" case (OTC 4388 Figs. 4-6), relative to
 # MeasurementModel's default sensor levels (the 1981 paper's hull vibration, 0.15 m
@@ -125,32 +100,6 @@ def monte_carlo_steps(duration_s: float, dt: float, horizons: Sequence[float], f
     """Number of simulated steps of one Monte Carlo run (transient + scored record + longest horizon)."""
     skip = int(round(FILTER_TRANSIENT_S / dt)) if filtered else 0
     return skip + int(round(duration_s / dt)) + int(round(max(horizons) / dt)) + 1
-
-
-def group_case(group: str, speed: float | None = None, heading: float | None = None) -> tuple[float, float]:
-    """(speed m/s, heading deg) for a group, None meaning the group's papers' case (GROUP_DEFAULTS)."""
-    if group not in GROUPS:
-        raise ValueError(f"group must be one of {sorted(GROUPS)}, got {group!r}")
-    defaults = GROUP_DEFAULTS[group]
-    return (defaults["speed"] if speed is None else float(speed),
-            defaults["heading"] if heading is None else float(heading))
-
-
-def build_model(group: str, sea: SeaState, speed: float | None = None, heading: float | None = None,
-                sea_filter=None):
-    """The group's VesselModel (or RelativeMotionModel for "relative"); speed/heading default per GROUP_DEFAULTS.
-
-    ``sea_filter`` (a LinearModel) replaces the sea filter built for ``sea`` (not for "relative").
-    """
-    speed, heading = group_case(group, speed, heading)
-    if group == "semisub":
-        return semisub_heave_pitch_model(sea, heading=heading, speed=speed, sea_filter=sea_filter)
-    if group == "relative":
-        if sea_filter is not None:
-            raise ValueError("sea_filter: the relative group builds its own shared sea filter")
-        return relative_motion_model(sea, heading, ship_speed=speed)
-    builder = heave_pitch_model if group == "heave-pitch" else sway_roll_yaw_model
-    return builder(sea, speed=speed, heading=heading, sea_filter=sea_filter)
 
 
 def predictability(
@@ -243,7 +192,7 @@ def predictability(
         measurement.reset(rng, n_records)
     # Skip the filter's transient before scoring (the paper starts predicting at t = 40 s).
     skip = int(round(FILTER_TRANSIENT_S / dt)) if kalman is not None else 0
-    errors = _ErrorAccumulator(steps, n_records, len(motions))
+    errors = ErrorAccumulator(steps, n_records, len(motions))
     x_hat = np.zeros((n_records, model.n_states))
     for k in range(monte_carlo_steps(duration_s, dt, horizons, filtered=kalman is not None)):
         if k:
@@ -287,7 +236,7 @@ def predictability(
     )
 
 
-class _ErrorAccumulator:
+class ErrorAccumulator:
     """Streaming rms forecast error per horizon, so long records need no (T, H) arrays.
 
     A forecast made at step k for horizon h is kept in a ring buffer until step

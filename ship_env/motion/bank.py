@@ -1,0 +1,235 @@
+"""The adaptive predictor's bank: filter designs over modal frequencies, and their calibration.
+
+``predictor="adaptive"`` in the envs and ``ship-env sensitivity --adaptive`` both build
+an :class:`predictors.AdaptivePredictor` here: one steady-state Kalman predictor per
+modal frequency of a log-spaced grid around the nominal sea (all else the nominal
+sea's), weighted on line by their innovations (MMAE), optionally with an up-crossing
+estimator of the modal frequency on the most informative measured channel.
+
+:class:`FilterSetup` says what a filter measures and forecasts (channels, noise,
+horizons, sampling); the studies design their filters with it too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Callable, Sequence
+
+import numpy as np
+import scipy.linalg
+
+from predictors import AdaptivePredictor, KalmanPredictor, UpCrossingEstimator, mismatched_error_pct
+from predictors.modal import lowpass_matrices
+from ship_env.sea import SeaState
+from ship_env.simulate import MeasurementModel
+from ship_env.statespace import LinearModel
+from ship_env.vessels.catalog import DEFAULT_MEASURED, DT, GROUPS, build_model
+
+#: The horizons, s, the sensitivity and adaptive studies score.
+HORIZONS_S = (2.0, 5.0, 10.0)
+
+@dataclass(frozen=True)
+class FilterSetup:
+    """What the filter measures and forecasts: channels, noise, horizons, sampling.
+
+    ``outputs``: the forecast outputs (model output names); None = the group's motions.
+    A model other than the group's (the environments' six-DOF model with a deck point)
+    names its own, with ``group`` then only a label.
+    """
+
+    group: str
+    measured: tuple[str, ...]
+    noise: float = 1.0
+    horizons: tuple[float, ...] = HORIZONS_S
+    dt: float = DT
+    outputs: tuple[str, ...] | None = None
+
+    @property
+    def motions(self) -> tuple[str, ...]:
+        return GROUPS[self.group] if self.outputs is None else self.outputs
+
+    def measurement(self) -> MeasurementModel:
+        return MeasurementModel(channels=self.measured, dt=self.dt).scaled(self.noise)
+
+    def predictor(self, model, startup: bool = False) -> KalmanPredictor:
+        """Steady-state Kalman predictor designed on ``model`` (a LinearModel)."""
+        R = self.measurement().noise_covariance(self.dt)
+        return KalmanPredictor(model.A, model.B @ model.B.T, model.output_matrix(self.measured), R, self.dt,
+                               model.output_matrix(self.motions), self.horizons,
+                               output_names=self.motions, startup=startup)
+
+    def error_pct(self, predictor: KalmanPredictor, truth_model) -> np.ndarray:
+        """(H, k) exact rms error (% of the truth's rms motion) of ``predictor`` on ``truth_model``."""
+        R = self.measurement().noise_covariance(self.dt)
+        return mismatched_error_pct(predictor, truth_model.A, truth_model.B @ truth_model.B.T,
+                                    truth_model.output_matrix(self.measured), R,
+                                    truth_model.output_matrix(self.motions))
+
+
+def make_setup(group: str, measured: Sequence[str] | None = None, noise: float = 1.0,
+               horizons: Sequence[float] = HORIZONS_S, dt: float = DT) -> FilterSetup:
+    """Validated :class:`FilterSetup` (ValueError naming the bad parameter)."""
+    if group not in GROUPS:
+        raise ValueError(f"group must be one of {sorted(GROUPS)}, got {group!r}")
+    measured = DEFAULT_MEASURED[group] if measured is None else tuple(measured)
+    if not measured:
+        raise ValueError("measure: a sensitivity study needs at least one measured channel (no 'full-state')")
+    if not (np.isfinite(noise) and noise > 0):
+        raise ValueError(f"noise must be a finite number > 0 (a filter needs some noise), got {noise!r}")
+    h = tuple(float(x) for x in horizons)
+    steps = np.rint(np.asarray(h) / dt)
+    if not h or np.any(np.asarray(h) <= 0) or np.any(np.abs(steps * dt - np.asarray(h)) > 1e-9):
+        raise ValueError(f"horizons must be positive multiples of dt={dt} s, got {list(h)}")
+    return FilterSetup(group, measured, float(noise), h, float(dt))
+
+
+
+# Grid of designs for the adaptive predictor: 0.6 to 1.5 times the nominal modal frequency
+# (covers the +-40 % study and the drifting sea), log-spaced so neighbours differ by ~8 %,
+# well inside the +-10 % over which the sea-only penalty is negligible.
+BANK_SPAN = (0.6, 1.5)
+BANK_SIZE = 13
+UPCROSSING_WINDOW_S = 300.0  # s: ~40 up-crossings of an 8 s response; +-2.5 % scatter expected
+LOWPASS_FREQUENCY = 2.5  # rad/s: above the wave band (< 1.5 rad/s encounter), far below 12 rad/s vibration
+
+
+def bank_grid(sea: SeaState | None = None, span: tuple[float, float] = BANK_SPAN, size: int = BANK_SIZE) -> np.ndarray:
+    """(G,) log-spaced modal frequencies, rad/s, around the sea's."""
+    sea = SeaState.from_code(5) if sea is None else sea
+    if not (0 < span[0] < 1 < span[1]) or size < 2:
+        raise ValueError(f"span must bracket 1 (got {span}) and size be >= 2 (got {size})")
+    return sea.modal_frequency * np.geomspace(span[0], span[1], int(size))
+
+
+def with_modal_frequency(sea: SeaState, modal_frequency: float) -> SeaState:
+    try:
+        return replace(sea, peak_period=2 * math.pi / float(modal_frequency))
+    except ValueError as error:
+        raise ValueError(f"modal frequency {modal_frequency:.3f} rad/s gives an invalid sea: {error}") from None
+
+
+def modal_calibration(setup: FilterSetup, channel: str, grid: np.ndarray, sea: SeaState | None = None,
+                      speed: float | None = None, heading: float | None = None,
+                      lowpass_frequency: float = LOWPASS_FREQUENCY) -> np.ndarray:
+    """(G,) zero up-crossing period, s, of the low-passed measured ``channel`` for each modal frequency.
+
+    Rice's formula Tz = 2 pi sqrt(m0 / m2) for the signal the estimator counts: the
+    model's output (response in encounter frequency, whole rational ship included) plus
+    the sensor's white noise (intensity std^2 dt) through the estimator's low-pass, plus
+    the hull vibration as a line at its frequency. The wave spectrum's own Tz = 0.710 Tp
+    (Bretschneider) is no guide: the encounter frequency shifts the sea (head seas: up by
+    w^2 U / g), the ship filters it (heave follows long waves, ignores short ones), and
+    the noise adds high-frequency crossings.
+    """
+    sea = SeaState.from_code(5) if sea is None else sea
+    measurement = setup.measurement()
+    if channel not in measurement.channels:
+        raise ValueError(f"channel must be one of the measured channels {measurement.channels}, got {channel!r}")
+    j = measurement.channels.index(channel)
+    A_lp, b_lp = lowpass_matrices(lowpass_frequency)
+    w_v = measurement.vibration_frequency
+    H_v = lowpass_frequency**2 / (1j * w_v + lowpass_frequency) ** 2
+    out = np.empty(len(grid))
+    for g, wm in enumerate(grid):
+        model = build_model(setup.group, with_modal_frequency(sea, wm), speed, heading).linear
+        n = model.n_states
+        A = np.block([[model.A, np.zeros((n, 2))], [np.outer(b_lp, model.output_matrix([channel])[0]), A_lp]])
+        B = np.zeros((n + 2, model.n_inputs + 1))
+        B[:n, :model.n_inputs] = model.B
+        B[n:, -1] = b_lp * measurement.white_std[j] * math.sqrt(setup.dt)
+        P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+        vib = measurement.vibration_std[j] ** 2 * abs(H_v) ** 2
+        out[g] = 2 * math.pi * math.sqrt((P[n, n] + vib) / (P[n + 1, n + 1] + vib * w_v**2))
+    return out
+
+
+def _monotone_run(tz: np.ndarray) -> slice:
+    """Longest run of grid points over which tz is strictly monotone."""
+    d = np.sign(np.diff(tz))
+    best, start = slice(0, 1), 0
+    for i in range(1, len(d) + 1):
+        if i == len(d) or d[i] != d[start] or d[i] == 0:
+            if d[start] != 0 and i + 1 - start > best.stop - best.start:
+                best = slice(start, i + 1)
+            start = i
+    return best
+
+
+def best_channel(setup: FilterSetup, grid: np.ndarray, sea: SeaState | None = None, speed: float | None = None,
+                 heading: float | None = None) -> tuple[str, np.ndarray, np.ndarray]:
+    """The measured channel whose up-crossing period follows the modal frequency over the widest range.
+
+    Roll, for one, rings at its natural period whatever the sea, and heave in short head
+    seas settles at the ship's own period: where Tz stops moving the estimator is blind.
+    Each channel's calibration is cut to its longest strictly monotone run, and the
+    channel with the largest log-range of Tz wins. Returns (channel, modal frequencies
+    (G',) rad/s, periods (G',) s) of that run.
+    """
+    best = None
+    for channel in setup.measured:
+        tz = modal_calibration(setup, channel, grid, sea, speed, heading)
+        run = _monotone_run(tz)
+        score = abs(math.log(tz[run][-1] / tz[run][0]))
+        if run.stop - run.start >= 2 and (best is None or score > best[0]):
+            best = (score, channel, np.asarray(grid)[run], tz[run])
+    if best is None:
+        raise ValueError(f"no measured channel of {setup.measured} has an up-crossing period that follows "
+                         "the modal frequency; measure another motion")
+    return best[1], best[2], best[3]
+
+
+#: A function giving the design model (LinearModel) for a sea: the bank's one model family.
+ModelFor = Callable[[SeaState], LinearModel]
+
+
+def design_bank(setup: FilterSetup, grid: np.ndarray, sea: SeaState | None = None, speed: float | None = None,
+                heading: float | None = None, model_for: ModelFor | None = None) -> list[KalmanPredictor]:
+    """One steady-state predictor per modal frequency of ``grid`` (rad/s), all else the nominal sea's.
+
+    ``model_for(sea)`` builds the design model for a sea (default: the group's model at
+    ``speed`` and ``heading``); the environments pass their six-DOF model with the deck point.
+    """
+    sea = SeaState.from_code(5) if sea is None else sea
+    if model_for is None:
+        model_for = lambda s: build_model(setup.group, s, speed, heading).linear  # noqa: E731
+    return [setup.predictor(model_for(with_modal_frequency(sea, wm))) for wm in grid]
+
+
+def bank_predictor(setup: FilterSetup, sea: SeaState | None = None, speed: float | None = None,
+                   heading: float | None = None, grid: np.ndarray | None = None,
+                   model_for: ModelFor | None = None, weighting: str = "mmae", upcrossing: bool = True,
+                   window_s: float = UPCROSSING_WINDOW_S, **options):
+    """An :class:`predictors.AdaptivePredictor` on :func:`design_bank` around the nominal ``sea``.
+
+    The bank covers ``grid`` (default :func:`bank_grid` around ``sea``, SS5 if None); its
+    nominal index is the design nearest the nominal modal frequency. ``upcrossing``: an
+    up-crossing estimator on the most informative measured channel runs alongside (and
+    drives the weights when ``weighting="upcrossing"``); its calibration needs the
+    group's models, so not with ``model_for``. ``options`` go to AdaptivePredictor.
+    """
+    sea = SeaState.from_code(5) if sea is None else sea
+    grid = bank_grid(sea) if grid is None else np.asarray(grid, dtype=float)
+    estimator, channel = None, 0
+    if upcrossing:
+        if model_for is not None:
+            raise ValueError("upcrossing=True calibrates on the group's models; with model_for use upcrossing=False")
+        name, wm_cal, tz_cal = best_channel(setup, grid, sea, speed, heading)
+        estimator = UpCrossingEstimator(setup.dt, window_s, tz_cal, wm_cal, LOWPASS_FREQUENCY)
+        channel = setup.measured.index(name)
+    bank = design_bank(setup, grid, sea, speed, heading, model_for)
+    nominal = int(np.argmin(np.abs(np.log(grid / sea.modal_frequency))))
+    return AdaptivePredictor(bank, grid, weighting=weighting, upcrossing=estimator,
+                             upcrossing_channel=channel, nominal_index=nominal, **options)
+
+
+def adaptive_predictor(group: str = "heave-pitch", sea: SeaState | None = None, speed: float | None = None,
+                       heading: float | None = None, measured: Sequence[str] | None = None, noise: float = 1.0,
+                       horizons: Sequence[float] = HORIZONS_S, weighting: str = "mmae",
+                       grid: np.ndarray | None = None, window_s: float = UPCROSSING_WINDOW_S, dt: float = DT,
+                       **options):
+    """An :class:`predictors.AdaptivePredictor` for the group, with an up-crossing estimator
+    alongside (see :func:`bank_predictor`; the environments' predictor='adaptive' uses that
+    with their own model)."""
+    setup = make_setup(group, measured, noise, horizons, dt)
+    return bank_predictor(setup, sea, speed, heading, grid, weighting=weighting, window_s=window_s, **options)

@@ -1,0 +1,331 @@
+"""The per-sea designs of the motion core: truth, filter, start and warm-up matrices, cached.
+
+Everything that does not change during an episode is built here once per sea (the
+vessel model with the task point's outputs, the fused truth step, the steady-state
+Kalman filter with its forecast matrix, the joint stationary start) and kept in a
+per-process LRU cache (:class:`DesignCache`), so a reset in a sea seen before costs
+only a draw.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import numpy as np
+import scipy.linalg
+
+from predictors import SteadyStateKalman
+from ship_env.motion.bank import FilterSetup, bank_predictor
+from ship_env.motion.config import MotionConfig
+from ship_env.sea import SeaState
+from ship_env.simulate import MeasurementModel, StateSpaceTruth
+from ship_env.statespace import LinearModel, psd_factor
+
+#: Name given to the task point's outputs in the vessel model ("point_z", "point_vz").
+_POINT = "point"
+#: Cache entries kept per process (about 5 per sea -- vessel, model, truth, filter, start
+#: -- ~0.1 MB a sea): ~400 seas of a range's grid revisit for free, and a long random run
+#: cannot grow memory without bound.
+_CACHE_SIZE = 2048
+#: Measurement-noise variance factor the *filter* assumes when noise_scale = 0. A
+#: Kalman filter needs R > 0; 1e-8 of the nominal variance (1e-4 of the std) is far
+#: below any physical sensor yet keeps the Riccati equation well conditioned.
+_R_FLOOR = 1e-8
+#: Spectral truth: the filter is warmed up on past measurements until the forecast error
+#: left from its zero start is below this fraction of the steady forecast std (adds
+#: 1e-4 in variance), or for at most _WARMUP_MAX steps.
+_WARMUP_TOL = 1e-2
+_WARMUP_MAX = 5000
+
+# ================================================================ sea models
+def _vessel_model(sea: SeaState, speed: float, heading: float, config: MotionConfig) -> Any:
+    """The vessel model in this sea with the task point's outputs ("point_z", "point_vz") added.
+
+    hook_on "fixed": the DD-963 six-DOF model, ``minimal=True`` (the same transfer
+    function with shared low-pass poles: 21 states instead of 25 in bow seas, so every
+    per-step product is ~30 % smaller). "semisub": ship and rig in one sea, the point's
+    outputs relative to the hook (vessels.relative; 0.7-4 s to build, hence the cache).
+    """
+    # The vessel layer imports the sea layer; import late.
+    x, y = config.point
+    if config.hook_on == "semisub":
+        from ship_env.vessels.relative import relative_motion_model
+
+        rig_heading = heading if config.rig_heading is None else config.rig_heading
+        return relative_motion_model(sea, rig_heading, ship_heading=heading, hook=config.hook_point,
+                                     spot=(x, y), ship_speed=speed, name=_POINT)
+    from ship_env.vessels import six_dof_model
+
+    return six_dof_model(sea, speed, heading, minimal=True).with_deck_point(x, y, _POINT)
+
+
+def _point_names() -> tuple[str, ...]:
+    """Vessel outputs behind DeckMotion.QUANTITIES (z, vz at the point, roll, pitch)."""
+    return (f"{_POINT}_z", f"{_POINT}_vz", "roll", "pitch")
+
+
+def _reduce(model: LinearModel, outputs: Sequence[str]) -> LinearModel:
+    """Keep only the states that the named outputs depend on, with those outputs.
+
+    Why: sway and yaw have no restoring force, so their positions are integrators with
+    no stationary distribution; nothing the task reads depends on them, and dropping
+    them (and any other state no kept state or output reads) makes the model stable
+    and smaller. Exact: a dropped state never feeds a kept one.
+    """
+    C = model.output_matrix(outputs)
+    need = np.any(C != 0.0, axis=0)
+    while True:
+        grown = need | np.any(model.A[need] != 0.0, axis=0)
+        if np.array_equal(grown, need):
+            break
+        need = grown
+    keep = np.flatnonzero(need)
+    names = tuple(model.state_names[i] for i in keep)
+    return LinearModel(model.A[np.ix_(keep, keep)], model.B[keep], C[:, keep], None,
+                       names, model.input_names, tuple(outputs))
+
+
+@dataclass(frozen=True, eq=False)
+class TruthDesign:
+    """Precomputed state-space truth of one sea (n states, q = 4 + m outputs, r + m normals a step).
+
+    ``[x', outputs'] = x @ T + e @ E = [e, x] @ TE`` with e the step's standard normals
+    (truth noise first, sensor noise last): outputs are the four quantities and the
+    noisy measurements at the new time. TE fuses noise and dynamics into one product.
+    """
+
+    model: LinearModel
+    T: np.ndarray          # (n, n + q)
+    E: np.ndarray          # (r + m, n + q)
+    init: np.ndarray       # (n + m, n + q): [z_x, z_v] -> [x, outputs] for a stationary start
+    P: np.ndarray          # (n, n) stationary covariance
+    Ad: np.ndarray
+    Qd: np.ndarray
+    H: np.ndarray          # (m, n) true measurement matrix
+    R: np.ndarray          # (m, m) true sensor-noise covariance
+    motion_std: np.ndarray  # (4,)
+    r: int                 # truth noise dimension (rank of Qd kept)
+    TE: np.ndarray         # (r + m + n, n + q): [E; T]
+
+
+@dataclass(frozen=True, eq=False)
+class FilterDesign:
+    """Precomputed steady-state filter and forecasts of one design sea (nf states, m, H)."""
+
+    K_big: np.ndarray      # (m + nf, nf + 4H): [y, x_post] -> [x_post', forecast']
+    F: np.ndarray          # (nf, 4H): x_post -> forecast
+    std: np.ndarray        # (H, 4) forecast-error std from the Riccati covariance
+    K: np.ndarray          # (nf, m)
+    closed_loop: np.ndarray  # (nf, nf)
+    P_post: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class StartDesign:
+    """Stationary joint start of (truth, estimate): [z_x, z_v, z_e] -> [x, x_hat, outputs].
+
+    The truth's rows (z_x, z_v) are the truth alone's (``TruthDesign.init``): the estimate enters
+    only through its own normals z_e and its conditional dependence on z_x, so a seed gives
+    the same sea record whatever the predictor.
+    """
+
+    init: np.ndarray       # (n + m + nf, n + nf + q)
+
+
+class DesignCache:
+    """The config fields every sea model depends on, and the per-process model cache."""
+
+    _cache: "OrderedDict[tuple, object]" = OrderedDict()
+
+    def __init__(self, config: MotionConfig) -> None:
+        self.config = config
+        self.key = (config.dt, config.point, config.measured, config.noise_scale,
+                    config.horizons, config.predictor, config.hook_on, config.hook_point, config.rig_heading)
+        self.outputs = _point_names() + config.model_measured
+        base = MeasurementModel(config.measured, dt=config.dt).noise_covariance(config.dt)
+        self.R_true = config.noise_scale**2 * base
+        self.R_filter = max(config.noise_scale**2, _R_FLOOR) * base
+
+    def _cached(self, kind: str, key: tuple, build: Callable[[], object]) -> Any:
+        full = (kind, self.key, key)
+        cache = DesignCache._cache
+        hit = cache.get(full)
+        if hit is not None:
+            cache.move_to_end(full)
+            return hit
+        value = build()
+        cache[full] = value
+        if len(cache) > _CACHE_SIZE:
+            cache.popitem(last=False)
+        return value
+
+    def vessel(self, sea_key: tuple) -> Any:
+        """The vessel model (with the task point's outputs) in this (sea, speed, heading)."""
+        sea, speed, heading = sea_key
+        return self._cached("vessel", sea_key, lambda: _vessel_model(sea, speed, heading, self.config))
+
+    def model(self, sea_key: tuple) -> LinearModel:
+        return self._cached("model", sea_key, lambda: _reduce(self.vessel(sea_key).linear, self.outputs))
+
+    def truth(self, sea_key: tuple) -> TruthDesign:
+        return self._cached("truth", sea_key, lambda: self._build_truth(self.model(sea_key)))
+
+    def filter(self, sea_key: tuple) -> FilterDesign:
+        return self._cached("filter", sea_key, lambda: self._build_filter(self.truth(sea_key)))
+
+    def start(self, truth_key: tuple, filter_key: tuple) -> StartDesign:
+        # The closed form needs the filter to be the truth's optimal one: same model, same R.
+        matched = truth_key == filter_key and np.array_equal(self.R_true, self.R_filter)
+        return self._cached("start", (truth_key, filter_key), lambda: self._build_start(
+            self.truth(truth_key), self.filter(filter_key), matched))
+
+    def bank(self, speed: float, heading: float) -> Any:
+        """predictor="adaptive": the AdaptivePredictor around nominal_sea at this speed (m/s)
+        and heading (deg), on this config's model (point, measured, horizons, dt; cached)."""
+        return self._cached("bank", (self.config.nominal_sea, speed, heading),
+                            lambda: self._build_bank(speed, heading))
+
+    def _build_bank(self, speed: float, heading: float) -> Any:
+        cfg = self.config
+        setup = FilterSetup("deck-point", cfg.measured, noise=max(cfg.noise_scale, float(np.sqrt(_R_FLOOR))),
+                      horizons=cfg.horizons, dt=cfg.dt, outputs=_point_names())
+        names = set()
+
+        def model_for(sea: SeaState) -> LinearModel:
+            model = self.model((sea, speed, heading))
+            names.add(model.state_names)
+            return model
+
+        bank = bank_predictor(setup, cfg.nominal_sea, speed, heading, model_for=model_for, upcrossing=False)
+        names.add(self.model((cfg.nominal_sea, speed, heading)).state_names)
+        if len(names) != 1:  # the start copies the nominal estimate into every design
+            raise RuntimeError("the adaptive bank's designs do not share one state vector")
+        return bank
+
+    def warmup(self, filter_key: tuple) -> int:
+        """Steps of filtering after which a zero start no longer shows in the forecasts.
+
+        The forecast error left from starting at x = 0 is F' CL^W x(-W), x ~ N(0, P): W is
+        the first multiple of 50 where its std is below _WARMUP_TOL of the steady one.
+        """
+        def build() -> int:
+            filt, truth = self.filter(filter_key), self.truth(filter_key)
+            A = psd_factor(truth.P)
+            ref = filt.std.reshape(-1)
+            for W in range(0, _WARMUP_MAX + 1, 50):
+                left = np.sqrt(((filt.F.T @ A) ** 2).sum(axis=1))
+                if np.all(left <= _WARMUP_TOL * ref):
+                    return W
+                for _ in range(50):
+                    A = filt.closed_loop @ A
+            return _WARMUP_MAX
+
+        return self._cached("warmup", filter_key, build)
+
+    # ------------------------------------------------------------- builders
+    def _build_truth(self, model: LinearModel) -> TruthDesign:
+        dt = self.config.dt
+        # Low-rank noise (simulate's default): a cascade driven by one white noise has a
+        # numerically rank-deficient Qd, so r << n normals per step reproduce the stationary
+        # variances to 1e-6 -- the largest saving at large N. r depends only on the sea, so
+        # an env's draws never depend on the batch it is in.
+        sim = StateSpaceTruth(model, dt, 1)
+        n, m = model.n_states, len(self.config.measured)
+        G = model.C                                   # (q, n): quantities then measurements
+        q = G.shape[0]
+        Lr = psd_factor(self.R_true) if np.any(self.R_true) else np.zeros((m, m))
+        T = np.hstack([sim.Ad.T, sim.Ad.T @ G.T])
+        r = sim.L.shape[1]
+        E = np.zeros((r + m, n + q))
+        E[:r, :n] = sim.L.T
+        E[:r, n:] = sim.L.T @ G.T
+        E[r:, n + 4:] = Lr.T                          # sensor noise on the measured columns only
+        init = np.zeros((n + m, n + q))
+        S = sim.stationary_factor
+        init[:n, :n] = S.T
+        init[:n, n:] = S.T @ G.T
+        init[n:, n + 4:] = Lr.T
+        P = sim.stationary_covariance
+        Qd = sim.L @ sim.L.T                          # the covariance the truth really has
+        motion_std = np.sqrt(np.clip(np.einsum("in,nk,ik->i", G[:4], P, G[:4]), 0.0, None))
+        return TruthDesign(model, frozen(T), frozen(E), frozen(init), P, sim.Ad, Qd, G[4:].copy(),
+                      self.R_true, frozen(motion_std), r, frozen(np.vstack([E, T])))
+
+    def _build_filter(self, design: TruthDesign) -> FilterDesign:
+        """Steady-state filter and forecasts for a design model (its exact discretization)."""
+        C = design.model.C
+        kf = SteadyStateKalman(design.Ad, design.Qd, C[4:], self.R_filter)
+        F, std = _forecasts(design.Ad, design.Qd, C[:4], self.config.horizon_steps, kf.P_post)
+        # [y, x_post] @ K_big = [x_post', x_post' @ F]: update and forecast in one matmul.
+        upd = np.vstack([kf.K.T, kf.closed_loop.T])    # (m + nf, nf)
+        K_big = np.hstack([upd, upd @ F])
+        return FilterDesign(frozen(K_big), frozen(F), frozen(std), kf.K, kf.closed_loop, kf.P_post)
+
+    def _build_start(self, truth: TruthDesign, filt: FilterDesign, matched: bool) -> StartDesign:
+        """Joint stationary covariance of (x, x_post) for this truth and this filter.
+
+        x_{k+1} = Ad x_k + w_k; x_post_{k+1} = CL x_post_k + K (H x_{k+1} + v_{k+1}).
+        Drawing (x, x_post) from it starts the episode with the filter exactly in steady
+        state, also when it was designed for another sea. For the optimal (matched)
+        filter it is known in closed form: the estimate is uncorrelated with its error,
+        so cov(x_post) = cov(x, x_post) = P - P_post. (Drawing x_post = x + e with e
+        independent of x instead would give the estimate P + P_post of variance.)
+        """
+        n, nf, m = truth.Ad.shape[0], filt.closed_loop.shape[0], truth.H.shape[0]
+        q = 4 + m
+        if matched:
+            D = truth.P - filt.P_post
+            J = np.block([[truth.P, D], [D, D]])
+        else:
+            KH = filt.K @ truth.H
+            A = np.block([[truth.Ad, np.zeros((n, nf))], [KH @ truth.Ad, filt.closed_loop]])
+            B = np.block([[np.eye(n), np.zeros((n, m))], [KH, filt.K]])
+            W = scipy.linalg.block_diag(truth.Qd, truth.R)
+            J = scipy.linalg.solve_discrete_lyapunov(A, B @ W @ B.T)
+        # Truth first: x = S z_x with the truth's own factor S (what every predictor draws),
+        # then the estimate's law given the truth, x_hat = C z_x + S_e z_e, with C S' = J_ex
+        # (cov(x_hat, x)) and S_e S_e' = J_ee - C C' (the conditional covariance): the same
+        # joint distribution as factoring J at once, but the truth's draw does not depend
+        # on whether (or which) estimate is drawn after it.
+        J = 0.5 * (J + J.T)
+        S = truth.init[:n, :n].T                       # (n, n): x = S z_x
+        C = np.linalg.lstsq(S, J[n:, :n].T, rcond=None)[0].T   # (nf, n)
+        S_e = psd_factor(J[n:, n:] - C @ C.T)         # (nf, nf)
+        init = np.zeros((n + m + nf, n + nf + q))
+        init[:n + m, :n] = truth.init[:, :n]           # [z_x, z_v] -> x
+        init[:n + m, n + nf:] = truth.init[:, n:]      # [z_x, z_v] -> outputs (with sensor noise)
+        init[:n, n:n + nf] = C.T
+        init[n + m:, n:n + nf] = S_e.T
+        return StartDesign(frozen(init))
+
+
+def _forecasts(Ad: np.ndarray, Qd: np.ndarray, C: np.ndarray, steps: Sequence[int],
+               P_post: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forecast matrix (n, k H) and error std (H, k) of outputs C (k, n) ``steps`` ahead.
+
+    The horizons are whole steps, so e^{A T} = Ad^h and the noise integral is
+    Q_h = sum_{j<h} Ad^j Qd Ad'^j: a recursion on the one exact discretization, instead
+    of one matrix exponential per horizon (10x cheaper per sea). Same numbers as
+    predictors.Forecaster (tests compare them): P(T) = Ad^h P_post Ad'^h + Q_h.
+    """
+    n, k = Ad.shape[0], C.shape[0]
+    rows, var = [], []
+    Phi, Q = np.eye(n), np.zeros((n, n))
+    wanted = set(steps)
+    for h in range(1, max(steps) + 1):
+        Phi = Ad @ Phi
+        Q = Ad @ Q @ Ad.T + Qd
+        if h in wanted:
+            CPhi = C @ Phi
+            rows.append(CPhi)
+            var.append(np.einsum("kn,nm,km->k", CPhi, P_post, CPhi) + np.einsum("kn,nm,km->k", C, Q, C))
+    F = np.concatenate(rows, axis=0).T                 # columns (horizon, quantity), row-major
+    return np.ascontiguousarray(F), np.sqrt(np.clip(np.array(var), 0.0, None)).reshape(len(steps), k)
+
+
+def frozen(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=float)
+    a.setflags(write=False)
+    return a
