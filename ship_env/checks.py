@@ -63,9 +63,15 @@ def check_range(name: str, value: Any, low: float, high: float, *, low_open: boo
     x = float(value)
     inside = np.isfinite(x) and (x > low if low_open else x >= low) and x <= high
     if not inside:
-        bracket = "(" if low_open else "["
-        raise ValueError(f"{name} = {value!r} is outside the valid range {bracket}{low}, {high}]")
+        raise ValueError(f"{name} = {value!r} is outside the valid range {_interval(low, high, low_open)}")
     return x
+
+
+def _interval(low: float, high: float, low_open: bool) -> str:
+    """``[low, high]`` in interval notation; infinite ends are open and printed as ``inf``."""
+    left = "(" if low_open or np.isinf(low) else "["
+    right = ")" if np.isinf(high) else "]"
+    return f"{left}{low:g}, {high:g}{right}"
 
 
 def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:

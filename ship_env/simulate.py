@@ -33,8 +33,9 @@ from typing import Callable, Mapping, Protocol, Sequence
 import numpy as np
 import scipy.linalg
 
-from .sea.encounter import encounter_frequency
-from .statespace import LinearModel, psd_factor
+from ship_env.checks import check_count, check_positive
+from ship_env.sea.encounter import encounter_frequency
+from ship_env.statespace import LinearModel, psd_factor
 
 __all__ = [
     "StateSpaceTruth",
@@ -49,27 +50,6 @@ _CHUNK_BYTES = 32 * 2**20
 
 
 # ----------------------------------------------------------------- validation
-def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    """Return ``value`` as float, or raise ValueError naming the parameter and range."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a real number, got {value!r}") from None
-    ok = np.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)
-    if not ok:
-        bound = "[0, inf)" if allow_zero else "(0, inf)"
-        raise ValueError(f"{name} must be a finite number in {bound}, got {value!r}")
-    return x
-
-
-def _count(name: str, value: int, minimum: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
 def _names(names: Sequence[str] | str) -> tuple[str, ...]:
     # A bare string is one name, not a sequence of one-letter names.
     out = (names,) if isinstance(names, str) else tuple(names)
@@ -150,9 +130,9 @@ class StateSpaceTruth:
     ) -> None:
         if not isinstance(model, LinearModel):
             raise TypeError(f"model must be a LinearModel, got {type(model).__name__}")
-        self.dt = _positive("dt", dt)
-        self.n_envs = _count("n_envs", n_envs)
-        noise_rtol = _positive("noise_rtol", noise_rtol, allow_zero=True)
+        self.dt = check_positive("dt", dt)
+        self.n_envs = check_count("n_envs", n_envs)
+        noise_rtol = check_positive("noise_rtol", noise_rtol, allow_zero=True)
         if not model.is_stable():
             raise ValueError("model must be stable (all poles in the left half-plane) to have a stationary state")
         self.model = model
@@ -281,7 +261,7 @@ class StateSpaceTruth:
         would (noise is drawn in time-major chunks of shape (c, N, noise_dim)), so the
         result equals a loop of steps exactly. The truth is left advanced.
         """
-        n_steps = _count("n_steps", n_steps)
+        n_steps = check_count("n_steps", n_steps)
         CT = self.output_matrix(names)
         out = np.empty((self.n_envs, n_steps, CT.shape[1]))
         chunk = _chunk_steps(8 * self.n_envs * (self.noise_dim + CT.shape[1]), n_steps)
@@ -410,10 +390,10 @@ class SpectralTruth:
             if not hasattr(vessel, attr):
                 raise TypeError(f"vessel must have .{attr} (a VesselModel), got {type(vessel).__name__}")
         self.vessel = vessel
-        self.dt = _positive("dt", dt)
-        self.n_envs = _count("n_envs", n_envs)
-        self.n_components = _count("n_components", n_components)
-        self.reanchor_every = _count("reanchor_every", reanchor_every)
+        self.dt = check_positive("dt", dt)
+        self.n_envs = check_count("n_envs", n_envs)
+        self.n_components = check_count("n_components", n_components)
+        self.reanchor_every = check_count("reanchor_every", reanchor_every)
         if binning not in ("energy", "width", "mixed"):
             raise ValueError(f"binning must be 'mixed', 'energy' or 'width', got {binning!r}")
         self.binning = binning
@@ -570,7 +550,7 @@ class SpectralTruth:
         measured slower (1.5 ms vs 0.7 ms per step at N = 1024, M = 200): memory bounds
         the block to a few steps, and the small batched matmuls run poorly.
         """
-        n_steps = _count("n_steps", n_steps)
+        n_steps = check_count("n_steps", n_steps)
         D = self._coefficient_view(names)
         out = np.empty((self.n_envs, n_steps, D.shape[1]))
         for j in range(n_steps):
@@ -651,15 +631,15 @@ class MeasurementModel:
         self.channels = tuple(channels)
         if len(set(self.channels)) != len(self.channels) or not all(isinstance(c, str) for c in self.channels):
             raise ValueError(f"channels must be distinct output names, got {channels!r}")
-        self.dt = _positive("dt", dt)
-        self.vibration_frequency = _positive("vibration_frequency", vibration_frequency)
-        self.vibration_bandwidth = _positive("vibration_bandwidth", vibration_bandwidth)
+        self.dt = check_positive("dt", dt)
+        self.vibration_frequency = check_positive("vibration_frequency", vibration_frequency)
+        self.vibration_bandwidth = check_positive("vibration_bandwidth", vibration_bandwidth)
         if self.vibration_bandwidth >= self.vibration_frequency:
             raise ValueError(
                 "vibration_bandwidth must be below vibration_frequency (a lightly damped, narrow-band "
                 f"process), got {vibration_bandwidth!r} >= {vibration_frequency!r}"
             )
-        self.vibration_lever_arm = _positive("vibration_lever_arm", vibration_lever_arm)
+        self.vibration_lever_arm = check_positive("vibration_lever_arm", vibration_lever_arm)
         kinds = [_channel_kind(c) for c in self.channels]
         self.white_std = self._white(white_std, kinds)
         self.vibration_amplitude = self._vibration(vibration_amplitude, kinds)
@@ -741,12 +721,12 @@ class MeasurementModel:
         ``dt`` (s, default ``self.dt``) is validated and documents the rate the filter
         runs at. A continuous-time filter wants the intensity ``R * dt``.
         """
-        _positive("dt", self.dt if dt is None else dt)
+        check_positive("dt", self.dt if dt is None else dt)
         return np.diag(self.white_std**2 + self.vibration_std**2)
 
     def vibration_lag_correlation(self, dt: float | None = None) -> float:
         """Correlation of vibration samples ``dt`` apart: how far from white the samples are."""
-        dt = _positive("dt", self.dt if dt is None else dt)
+        dt = check_positive("dt", self.dt if dt is None else dt)
         zeta = self.vibration_bandwidth / (2.0 * self.vibration_frequency)
         wd = self.vibration_frequency * np.sqrt(1.0 - zeta**2)
         a = zeta * self.vibration_frequency
@@ -766,7 +746,7 @@ class MeasurementModel:
 
     def scaled(self, factor: float) -> "MeasurementModel":
         """A new model with white and vibration noise multiplied by ``factor`` (>= 0); not reset."""
-        factor = _positive("factor", factor, allow_zero=True)
+        factor = check_positive("factor", factor, allow_zero=True)
         return MeasurementModel(
             self.channels,
             white_std=self.white_std * factor,
@@ -788,14 +768,14 @@ class MeasurementModel:
 
         Draws ``rng.standard_normal((m, k, 2))``. A new ``n_envs`` needs ``mask=None``.
         """
-        n_envs = _count("n_envs", n_envs)
+        n_envs = check_count("n_envs", n_envs)
         m = _mask(mask, n_envs)
         count = n_envs if m is None else int(m.sum())
         self.reset_with_noise(rng.standard_normal((count, self.n_channels, 2)), n_envs, m)
 
     def reset_with_noise(self, Z: np.ndarray, n_envs: int, mask: np.ndarray | None = None) -> None:
         """Like :meth:`reset` with caller-drawn normals ``Z`` of shape (m, k, 2)."""
-        n_envs = _count("n_envs", n_envs)
+        n_envs = check_count("n_envs", n_envs)
         m = _mask(mask, n_envs)
         if m is not None and (self._vibration_truth is None or n_envs != self.n_envs):
             raise ValueError(f"reset with a mask needs a previous full reset with n_envs={n_envs}")

@@ -1,8 +1,8 @@
 """The sea layer: wave spectra, sea states, encounter frequency and rational shaping filters."""
 
-from .spectra import bretschneider, double_peaked, jonswap, jonswap_normalisation, single_peak
-from .state import SEA_STATE_TABLE, SeaState
-from .encounter import (
+from ship_env.sea.spectra import bretschneider, double_peaked, jonswap, jonswap_normalisation, single_peak
+from ship_env.sea.state import SEA_STATE_TABLE, SeaState
+from ship_env.sea.encounter import (
     encounter_coefficient,
     encounter_frequency,
     encounter_frequency_band,
@@ -12,7 +12,7 @@ from .encounter import (
     is_many_to_one,
     turning_point,
 )
-from .factorization import (
+from ship_env.sea.factorization import (
     FitReport,
     fit_sea_filter,
     model_spectrum,

@@ -24,16 +24,19 @@ import numpy as np
 import scipy.integrate
 import scipy.optimize
 
-from .spectra import check_range
-from .state import SeaState
+from ship_env.checks import check_range
+from ship_env.sea.state import SeaState
 
 G = 9.80665  # standard gravity, m/s^2 (ISO 80000-3)
-SPEED_RANGE = (0.0, 30.0)  # m/s; direction of travel relative to the waves goes in heading
+#: Speeds, m/s, the encounter-frequency formulas accept: any ship's (58 kn). A vessel's
+#: own valid range is narrower (``ship_env.vessels.dd963.SPEED_RANGE``, 0-12 m/s, where
+#: its strip theory holds). The direction of travel relative to the waves is the heading.
+ENCOUNTER_SPEED_RANGE = (0.0, 30.0)
 _FOLD_EXCLUSION = 0.01  # relative half-width around we_max excluded from peak searches
 
 
 def _check_speed_heading(speed: float, heading: float) -> tuple[float, float]:
-    speed = check_range("speed", speed, *SPEED_RANGE)
+    speed = check_range("speed", speed, *ENCOUNTER_SPEED_RANGE)
     heading = check_range("heading", heading, -720.0, 720.0)
     return speed, heading
 

@@ -33,8 +33,8 @@ import numpy as np
 import scipy.integrate
 import scipy.optimize
 
-from ..statespace import LinearModel
-from .encounter import (
+from ship_env.statespace import LinearModel
+from ship_env.sea.encounter import (
     encounter_coefficient,
     encounter_frequency_band,
     encounter_peak_frequency,
@@ -43,7 +43,7 @@ from .encounter import (
     is_many_to_one,
     turning_point,
 )
-from .state import SeaState
+from ship_env.sea.state import SeaState
 
 ZETA = 1.0 / math.sqrt(2.0)  # papers: 0.707
 INPUT_NAME = "sea_noise"

@@ -27,29 +27,16 @@ from functools import lru_cache
 import numpy as np
 import scipy.integrate
 
+from ship_env.checks import check_choice, check_range
+
 SHAPES = ("bretschneider", "jonswap")
 #: JONSWAP spectral widths below / above the peak (Hasselmann et al. 1973).
 JONSWAP_SIGMA = (0.07, 0.09)
 
 
-def check_range(name: str, value: float, low: float, high: float, *, low_open: bool = False) -> float:
-    """Return ``value`` as a float, or raise ValueError naming ``name``, the value and the range."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
-    value = float(value)
-    ok = np.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        bracket = "(" if low_open else "["
-        raise ValueError(f"{name} = {value!r} is outside the valid range {bracket}{low}, {high}]")
-    return value
-
-
 def check_shape(name: str, shape: str) -> str:
     """Return the lower-cased spectrum shape, or raise ValueError listing the valid ones."""
-    key = str(shape).lower()
-    if key not in SHAPES:
-        raise ValueError(f"{name} = {shape!r} is not a known spectrum; valid: {', '.join(SHAPES)}")
-    return key
+    return check_choice(name, str(shape).lower(), SHAPES)
 
 
 def _as_omega(omega: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:

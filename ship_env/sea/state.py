@@ -37,7 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .spectra import check_range, check_shape, single_peak
+from ship_env.checks import check_range
+from ship_env.sea.spectra import check_shape, single_peak
 
 HS_RANGE = (0.0, 20.0)  # m; 0 allowed only for the calm preset (see module docstring)
 PEAK_PERIOD_RANGE = (2.0, 25.0)  # s

@@ -5,9 +5,9 @@ Build a model with :func:`heave_pitch_model`, :func:`sway_roll_yaw_model` or
 driven by unit white noise through a sea filter, plus the exact frequency response).
 """
 
-from .dd963 import SPEED_RANGE, heave_pitch_model, six_dof_model, sway_roll_yaw_model
-from .model import MOTION_NAMES, ShipDynamics, VesselModel
-from .particulars import DD963, FT, ShipParticulars
+from ship_env.vessels.dd963 import SPEED_RANGE, heave_pitch_model, six_dof_model, sway_roll_yaw_model
+from ship_env.vessels.model import MOTION_NAMES, ShipDynamics, VesselModel
+from ship_env.vessels.particulars import DD963, FT, ShipParticulars
 
 __all__ = [
     "DD963",

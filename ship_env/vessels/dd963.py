@@ -12,11 +12,11 @@ import math
 
 import numpy as np
 
-from ..sea import SeaState, encounter_frequency, papers_sea_filter
-from ..statespace import LinearModel
-from .hydrodynamics import HEAVE, PITCH, ROLL, SWAY, YAW, radiation_coefficients, restoring_matrix, rigid_body_mass
-from .model import HEAVE_PITCH, SWAY_ROLL_YAW, ZETA, ShipDynamics, VesselModel, build_response
-from .particulars import DD963, FT, ShipParticulars
+from ship_env.sea import SeaState, encounter_frequency, papers_sea_filter
+from ship_env.statespace import LinearModel
+from ship_env.vessels.hydrodynamics import HEAVE, PITCH, ROLL, SWAY, YAW, radiation_coefficients, restoring_matrix, rigid_body_mass
+from ship_env.vessels.model import HEAVE_PITCH, SWAY_ROLL_YAW, ZETA, ShipDynamics, VesselModel, build_response
+from ship_env.vessels.particulars import DD963, FT, ShipParticulars
 
 SPEED_RANGE = (0.0, 12.0)  # m/s: 0 to 23 kn, below the DD-963's ~32 kn but where strip theory holds (Fn < 0.3)
 ROLL_DAMPING_RATIO = 0.075  # equivalent linear, fraction of critical (Himeno 1981: 0.05-0.10 with bilge keels)

@@ -21,7 +21,7 @@ from importlib import resources
 import numpy as np
 import scipy.io
 
-from .particulars import ShipParticulars
+from ship_env.vessels.particulars import ShipParticulars
 
 SURGE, SWAY, HEAVE, ROLL, PITCH, YAW = range(6)
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")

@@ -44,11 +44,11 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..sea import SeaState, encounter_frequency
-from ..sea.encounter import G as SEA_G
-from ..statespace import LinearModel
-from .hydrodynamics import HEAVE, PITCH, ROLL, SWAY, YAW, radiation_coefficients
-from .particulars import ShipParticulars
+from ship_env.sea import SeaState, encounter_frequency
+from ship_env.sea.encounter import G as SEA_G
+from ship_env.statespace import LinearModel
+from ship_env.vessels.hydrodynamics import HEAVE, PITCH, ROLL, SWAY, YAW, radiation_coefficients
+from ship_env.vessels.particulars import ShipParticulars
 
 ZETA = 0.707  # damping of the force low-pass (papers, eq. 10: "optimal response of a second order system")
 
@@ -149,7 +149,7 @@ def _filter_polys(kind: str, wa: float, w0: float) -> tuple[np.ndarray, np.ndarr
     raise ValueError(kind)
 
 
-def _companion(den: np.ndarray, outputs: Sequence[np.ndarray], prefix: str) -> LinearModel:
+def companion(den: np.ndarray, outputs: Sequence[np.ndarray], prefix: str) -> LinearModel:
     """Controllable-canonical SISO-in, multi-out realization of num_i(s)/den(s).
 
     States are xi, xi', ..., xi^(n-1) with xi = u / den(s); numerators of degree <= n
@@ -267,7 +267,7 @@ def build_response(dyn: ShipDynamics) -> tuple[LinearModel, dict[str, int]]:
                 raise AssertionError("block denominator is not a multiple of the filter's")
             nums.append(np.polymul(np.polymul(num, quotient), np.r_[1.0, np.zeros(p)]))
             weights.append(signals[(kind, p)])
-        block = _companion(den, nums, prefix)
+        block = companion(den, nums, prefix)
         force = block if force is None else force.parallel_outputs(block)
     dofs = dyn.dofs
     n_f = 0 if force is None else force.n_states

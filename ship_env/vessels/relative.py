@@ -32,12 +32,12 @@ from typing import Mapping, Sequence
 import numpy as np
 import scipy.optimize
 
-from ..sea import SeaState
-from ..sea.encounter import G as SEA_G
-from ..statespace import LinearModel
-from .dd963 import six_dof_model
-from .model import VesselModel
-from .semisub import GENERIC_SEMISUB, RigModel, SemiSubParticulars, rig_sea_filter, semisub_model
+from ship_env.sea import SeaState
+from ship_env.sea.encounter import G as SEA_G
+from ship_env.statespace import LinearModel
+from ship_env.vessels.dd963 import six_dof_model
+from ship_env.vessels.model import VesselModel
+from ship_env.vessels.semisub import GENERIC_SEMISUB, RigModel, SemiSubParticulars, rig_sea_filter, semisub_model
 
 #: Defaults: the hook 45 m to starboard of the rig's G (15 m outboard of the starboard
 #: pontoon's axis), over a spot 5 m to port of the ship's G (3.4 m inside the DD-963's

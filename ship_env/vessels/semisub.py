@@ -29,18 +29,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
 import scipy.optimize
 import scipy.special
 
-from ..sea import SeaState, papers_sea_filter
-from ..sea.encounter import G as SEA_G
-from ..statespace import LinearModel
-from .hydrodynamics import HEAVE, PITCH, ROLL, restoring_matrix
-from .model import MOTION_NAMES, VesselModel
+from ship_env.sea import SeaState, papers_sea_filter
+from ship_env.sea.encounter import G as SEA_G
+from ship_env.statespace import LinearModel
+from ship_env.vessels.hydrodynamics import HEAVE, PITCH, ROLL, restoring_matrix
+from ship_env.vessels.model import MOTION_NAMES, VesselModel, companion
 
 #: Degrees of freedom of the rig models (decoupled about G for a doubly symmetric rig).
 RIG_DOFS = (HEAVE, ROLL, PITCH)
@@ -579,11 +579,6 @@ class RigModel(VesselModel):
     def _exact_motions(self, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.dynamics.exact_motions(omega)
 
-    def exact_force(self, omega: np.ndarray) -> np.ndarray:
-        """Exact force per unit wave amplitude at wave frequencies omega (F,), (F, 6) complex (N/m, N m/m)."""
-        dyn = self.dynamics
-        return excitation(dyn.particulars, np.atleast_1d(np.asarray(omega, float)), dyn.heading, dyn.drag_per_length)
-
 
 _FORCE_NAMES = {HEAVE: "heave_force", ROLL: "roll_moment", PITCH: "pitch_moment"}
 _DOF_BY_NAME = {"heave": HEAVE, "roll": ROLL, "pitch": PITCH}
@@ -591,11 +586,9 @@ _DOF_BY_NAME = {"heave": HEAVE, "roll": ROLL, "pitch": PITCH}
 
 def _response(dyn: SemiSubDynamics, fits: Sequence[ForceFit]) -> tuple[LinearModel, LinearModel]:
     """(force filter, response): wave_elevation -> forces; wave_elevation -> motions (decoupled oscillators)."""
-    from .model import _companion  # the controllable-canonical realisation the ship model uses
-
     force = None
     for fit in fits:
-        block = _companion(fit.denominator, [fit.numerator], f"force_{_FORCE_NAMES[fit.dof]}")
+        block = companion(fit.denominator, [fit.numerator], f"force_{_FORCE_NAMES[fit.dof]}")
         block = LinearModel(block.A, block.B, block.C, block.D, block.state_names, block.input_names,
                             (_FORCE_NAMES[fit.dof],))
         force = block if force is None else force.parallel_outputs(block)
