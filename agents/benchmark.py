@@ -35,6 +35,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from agents.files import save_figure_atomic, write_atomic
 from agents.rules import RULE_AGENTS, RuleAgent, TaskSpec, make_rule_agent, parse_agent_spec
 
 DEFAULT_AGENTS = ("immediate", "non-predictive", "predictive", "oracle")
@@ -658,7 +659,6 @@ def run_benchmark(env_id: str, seas: Sequence[Sea], agents: Sequence[str] = DEFA
 def write_outputs(result: BenchmarkResult, out: Path, example: dict[str, Any] | None = None,
                   header: str = "", plots: bool = True) -> list[Path]:
     """results.csv, summary.md, summary.json and (``plots``) the PNGs, each written atomically."""
-    from agents.cli import save_figure_atomic, write_atomic
     import matplotlib.pyplot as plt
 
     out = Path(out)

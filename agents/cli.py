@@ -11,12 +11,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
-from pathlib import Path
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator, Sequence
+
+from agents.files import save_figure_atomic, write_atomic  # noqa: F401  (the commands' import path, until they move)
 
 
 class UsageError(Exception):
@@ -107,30 +106,6 @@ def parse_channels(text: str) -> tuple[str, ...] | None:
     if not channels:
         raise ValueError(f"--measure must be 'full-state' or a comma list of channels, got {text!r}")
     return channels
-
-
-def write_atomic(path: Path, data: bytes | str) -> None:
-    """Write a file so that readers never see it half-written (temp file + rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    mode = "wb" if isinstance(data, bytes) else "w"
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, mode) as handle:
-            handle.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def save_figure_atomic(figure: Any, path: Path, **kwargs: Any) -> None:
-    """Save a matplotlib figure atomically (PNG by default)."""
-    import io
-
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format=Path(path).suffix.lstrip(".") or "png", **kwargs)
-    write_atomic(Path(path), buffer.getvalue())
 
 
 @contextmanager

@@ -10,12 +10,12 @@ model as config.json, so ``load_model`` and the benchmark rebuild the matching e
 from __future__ import annotations
 
 import json
-import os
 import platform
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable
+
+from agents.files import save_model_atomic, write_atomic
 
 ALGOS = ("ppo", "dqn", "sac")
 PREDICTORS = ("kalman", "none", "oracle")
@@ -97,19 +97,6 @@ def _progress_callback(bar_update: Callable[[int], Any]) -> Any:
     return Progress()
 
 
-def _save_atomic(model: Any, path: Path) -> None:
-    """model.save to a temp file in the same directory, then rename: no half-written zip."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".zip")
-    os.close(fd)
-    try:
-        model.save(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def versions() -> dict[str, str]:
     import gymnasium
     import numpy
@@ -129,8 +116,6 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
     from stable_baselines3 import DQN, PPO, SAC
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.utils import set_random_seed
-
-    from agents.cli import write_atomic
 
     config.validate()
     out = Path(out)
@@ -157,7 +142,7 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
     model = cls("MlpPolicy", env, seed=config.seed, verbose=verbose, device="cpu", **config.hyperparams)
     model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks))
     path = out / "model.zip"
-    _save_atomic(model, path)
+    save_model_atomic(model, path)
     env.close()
     eval_env.close()
     return path
