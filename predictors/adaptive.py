@@ -3,7 +3,7 @@
 The papers found the filter most sensitive to the sea's modal frequency, which
 is unknown at sea and drifts. Re-solving a Riccati equation every step is too
 slow for an environment step, so the designs are precomputed on a grid of modal
-frequencies (the caller builds them, e.g. :func:`ship_env.sensitivity.design_bank`)
+frequencies (the caller builds them, e.g. :func:`ship_env.motion.bank.design_bank`)
 and every design runs on the same measurements. Two ways to weigh them:
 
 * ``"mmae"`` -- multiple-model adaptive estimation: each design's innovation

@@ -6,7 +6,7 @@ period a sensor sees is not the wave spectrum's (Tz = 0.710 Tp for Bretschneider
 it is the *response's*, in *encounter* frequency, after the ship's own filtering
 and after the sensor noise, so the mapping Tz -> modal frequency must come from
 the model family in use. This module takes that mapping as a plain calibration
-table (arrays built by the caller, e.g. :func:`ship_env.sensitivity.modal_calibration`)
+table (arrays built by the caller, e.g. :func:`ship_env.motion.bank.modal_calibration`)
 and needs nothing but numpy.
 
 The measured channel is first low-passed (a critically damped second-order

@@ -24,6 +24,10 @@ for env in envs])``. Shapes of those draws are given by ``noise_dim`` / ``draw_s
 
 Arrays returned by ``step``/``reset``/``state`` are never modified afterwards (each
 step and each reset makes a new array), so callers may keep them as snapshots.
+
+Why one module of about 800 lines: the three simulators share the batching contract
+above (per-env draws, masks, chunked records) and its helpers; each class is about
+250 lines and is used on its own.
 """
 
 from __future__ import annotations
@@ -107,22 +111,33 @@ class StateSpaceTruth:
     ``Z`` standard normal of shape (N, noise_dim). Exact in distribution at the sample
     times for any ``dt``.
 
-    Args:
-        model: a stable :class:`LinearModel` whose inputs are unit white noise.
-        dt: step, s.
-        n_envs: number of independent environments N.
-        noise_rtol: eigenvalues of Qd below ``noise_rtol`` times the largest are
-            dropped from the noise factor (see :func:`_low_rank_factor`); the
-            resulting relative error of the stationary state variances is measured at
-            construction (``noise_truncation_error``) and the full-rank factor is used
-            if it exceeds 1e-6. Pass 0 to keep every direction.
-        row_exact: make every env's numbers independent of N bit for bit (einsum
-            instead of BLAS, 2-8x slower); without it a batched env and a one-env copy
-            agree to ~1e-15 relative, not bitwise.
+    Parameters
+    ----------
+    model
+        a stable :class:`LinearModel` whose inputs are unit white noise.
+    dt
+        step, s.
+    n_envs
+        number of independent environments N.
+    noise_rtol
+        eigenvalues of Qd below ``noise_rtol`` times the largest are
+        dropped from the noise factor (see :func:`_low_rank_factor`); the
+        resulting relative error of the stationary state variances is measured at
+        construction (``noise_truncation_error``) and the full-rank factor is used
+        if it exceeds 1e-6. Pass 0 to keep every direction.
+    row_exact
+        make every env's numbers independent of N bit for bit (einsum
+        instead of BLAS, 2-8x slower); without it a batched env and a one-env copy
+        agree to ~1e-15 relative, not bitwise.
 
-    Attributes:
-        Ad: (n, n) transition matrix; L: (n, noise_dim) noise factor;
-        stationary_factor: (n, n) factor of the stationary covariance P (P = S S').
+    Attributes
+    ----------
+    Ad
+        (n, n) transition matrix;
+    L
+        (n, noise_dim) noise factor;
+    stationary_factor
+        (n, n) factor of the stationary covariance P (P = S S').
     """
 
     def __init__(
@@ -363,16 +378,26 @@ class SpectralTruth:
     ``steps * dt`` so round-off cannot accumulate. The stochastic "state" is the
     component set and the time; ``step`` draws nothing.
 
-    Args:
-        vessel: object with ``.sea.spectrum(omega)``, ``.speed`` (m/s), ``.heading``
-            (deg) and ``.motion_rao(omega (F,), outputs) -> complex (F, k)``.
-        dt: step, s. n_envs: N. n_components: M components per env.
-        omega_range: (lo, hi) wave frequencies in rad/s; default the band holding all
-            but 1e-6 (low side) and 0.1 % (high side) of the spectrum's m0 -- generous
-            on the low side because responses (heave RAO -> 1, roll resonance) weight
-            the spectrum's steep low-frequency flank.
-        binning: ``"mixed"``, ``"energy"`` or ``"width"``.
-        reanchor_every: steps between exact phasor recomputations.
+    Parameters
+    ----------
+    vessel
+        object with ``.sea.spectrum(omega)``, ``.speed`` (m/s), ``.heading``
+        (deg) and ``.motion_rao(omega (F,), outputs) -> complex (F, k)``.
+    dt
+        step, s.
+    n_envs
+        N.
+    n_components
+        M components per env.
+    omega_range
+        (lo, hi) wave frequencies in rad/s; default the band holding all
+        but 1e-6 (low side) and 0.1 % (high side) of the spectrum's m0 -- generous
+        on the low side because responses (heave RAO -> 1, roll resonance) weight
+        the spectrum's steep low-frequency flank.
+    binning
+        ``"mixed"``, ``"energy"`` or ``"width"``.
+    reanchor_every
+        steps between exact phasor recomputations.
     """
 
     def __init__(
@@ -610,9 +635,12 @@ class MeasurementModel:
     only when all channels share one kind (a metre and a radian are not comparable).
     Channels of unknown kind need explicit per-channel values.
 
-    Args:
-        channels: output names measured, k of them.
-        dt: sampling interval, s (the step of the truth being measured).
+    Parameters
+    ----------
+    channels
+        output names measured, k of them.
+    dt
+        sampling interval, s (the step of the truth being measured).
     """
 
     def __init__(

@@ -32,11 +32,16 @@ class DiscreteModel:
 
     ``x[k+1] = Ad x[k] + w[k]``, ``w[k] ~ N(0, Qd)``; ``y[k] = C x[k]``.
 
-    Attributes:
-        Ad: state transition over one step, shape (n, n).
-        Qd: covariance of the integrated process noise over one step, shape (n, n).
-        C: output matrix, shape (p, n).
-        dt: step, s.
+    Attributes
+    ----------
+    Ad
+        state transition over one step, shape (n, n).
+    Qd
+        covariance of the integrated process noise over one step, shape (n, n).
+    C
+        output matrix, shape (p, n).
+    dt
+        step, s.
     """
 
     Ad: np.ndarray
@@ -66,12 +71,18 @@ def psd_factor(Q: np.ndarray) -> np.ndarray:
 class LinearModel:
     """Continuous-time linear state-space model ``x' = A x + B u``, ``y = C x + D u``.
 
-    Attributes:
-        A: (n, n) state matrix, 1/s.
-        B: (n, m) input matrix.
-        C: (p, n) output matrix.
-        D: (p, m) feed-through (zeros by default).
-        state_names, input_names, output_names: labels, used to pick outputs by name.
+    Attributes
+    ----------
+    A
+        (n, n) state matrix, 1/s.
+    B
+        (n, m) input matrix.
+    C
+        (p, n) output matrix.
+    D
+        (p, m) feed-through (zeros by default).
+    state_names, input_names, output_names
+        labels, used to pick outputs by name.
     """
 
     A: np.ndarray

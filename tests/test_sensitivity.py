@@ -1,4 +1,4 @@
-"""Sensitivity study (ship_env.sensitivity, ``ship-env sensitivity``): payload, theory, Monte Carlo, CLI."""
+"""Sensitivity study (ship_env.studies.sensitivity, ``ship-env sensitivity``): payload, theory, Monte Carlo, CLI."""
 
 from __future__ import annotations
 

@@ -39,15 +39,21 @@ _HORIZON_TOL = 1e-9
 class SeaRange:
     """Random seas, one per episode: each parameter uniform on its (low, high) range.
 
-    Attributes:
-        hs: significant wave height range, m, inside (0, 20].
-        peak_period: peak period range, s, inside [2, 25].
-        heading: wave heading range, deg, inside [0, 360] (180 = head seas).
-        speed: ship speed range, m/s, inside [0, 12].
-        resolution: grid (hs m, peak_period s, heading deg, speed m/s) the draws are
-            rounded to, so that seas repeat and their models come from the cache. The
-            defaults are well inside the predictor's tolerance (the papers find modal
-            frequency errors up to +-20 % harmless; 0.1 s of 8.7 s is 1 %).
+    Attributes
+    ----------
+    hs
+        significant wave height range, m, inside (0, 20].
+    peak_period
+        peak period range, s, inside [2, 25].
+    heading
+        wave heading range, deg, inside [0, 360] (180 = head seas).
+    speed
+        ship speed range, m/s, inside [0, 12].
+    resolution
+        grid (hs m, peak_period s, heading deg, speed m/s) the draws are
+        rounded to, so that seas repeat and their models come from the cache. The
+        defaults are well inside the predictor's tolerance (the papers find modal
+        frequency errors up to +-20 % harmless; 0.1 s of 8.7 s is 1 %).
 
     Seas are Bretschneider (the papers' spectrum).
     """
@@ -93,42 +99,59 @@ def _default_sea() -> SeaState:
 class MotionConfig:
     """What to simulate, measure and forecast. All validated at construction.
 
-    Attributes:
-        sea: the fixed sea (default sea state 5, the papers' sea). Ignored with ``sea_range``.
-        sea_range: a random sea per episode (overrides ``sea``, ``heading``, ``speed``).
-        heading: wave heading, deg (180 head seas, 90 beam seas, 0 following).
-        speed: ship speed, m/s.
-        point: task point (x forward, y to port), m from the centre of gravity; its
-            vertical motion is z - x pitch + y roll. Default: the DD-963's flight-deck
-            spot, ``vessels.particulars.FLIGHT_DECK_SPOT`` (50 m aft of the CG, the
-            landing env's spot too).
-        dt: step, s, in (0, 1].
-        horizons: forecast times, s: positive, strictly increasing, multiples of dt.
-        predictor: "kalman" (filter forecasts), "none" (zeros), "oracle" (the truth) or
-            "adaptive": a bank of steady-state filters designed around ``nominal_sea`` over
-            modal frequencies (``sensitivity.bank_predictor``), weighted on line by their
-            innovation likelihoods (MMAE); it starts each episode from the nominal filter's
-            converged estimate and all weight on the nominal design. Needs a state-space
-            truth and a fixed heading and speed (the bank is built for them).
-        filter_design: "true" (filter built for the episode's sea) or "nominal"
-            (built for ``nominal_sea`` at the episode's heading and speed, which the
-            ship knows; the sea itself is what the operator cannot know).
-        nominal_sea: design sea for "nominal" (default sea state 5).
-        truth: "state-space" (the model is the truth) or "spectral" (random-phase
-            components from the true spectrum; the filter still uses the model).
-        measured: measured output channels of the vessel model.
-        noise_scale: factor on the sensor noise std (0 = perfect sensors), >= 0.
-        hook_on: "fixed" (QUANTITIES are the point's own motion) or "semisub": a crane
-            hook on the generic semi-submersible alongside, both vessels in one state
-            space driven by the same sea (vessels.relative); z and vz become the point
-            minus the hook, roll and pitch stay the ship's. The ship keeps station
-            (speed 0, a sea_range's speed (0, 0)). Measured channels are the ship's
-            ("heave" = its heave at the CG); "rig_"-prefixed names are the rig's.
-        hook_point: (x fwd, y to port) m of the hook from the rig's centre of gravity,
-            rig axes (hook_on="semisub" only).
-        rig_heading: wave heading relative to the rig, deg, [0, 360); None = ``heading``
-            (the two vessels parallel). With a sea_range's heading range it must be
-            None: one fixed rig heading would turn the mooring with every sea.
+    Attributes
+    ----------
+    sea
+        the fixed sea (default sea state 5, the papers' sea). Ignored with ``sea_range``.
+    sea_range
+        a random sea per episode (overrides ``sea``, ``heading``, ``speed``).
+    heading
+        wave heading, deg (180 head seas, 90 beam seas, 0 following).
+    speed
+        ship speed, m/s.
+    point
+        task point (x forward, y to port), m from the centre of gravity; its
+        vertical motion is z - x pitch + y roll. Default: the DD-963's flight-deck
+        spot, ``vessels.particulars.FLIGHT_DECK_SPOT`` (50 m aft of the CG, the
+        landing env's spot too).
+    dt
+        step, s, in (0, 1].
+    horizons
+        forecast times, s: positive, strictly increasing, multiples of dt.
+    predictor
+        "kalman" (filter forecasts), "none" (zeros), "oracle" (the truth) or
+        "adaptive": a bank of steady-state filters designed around ``nominal_sea`` over
+        modal frequencies (:func:`ship_env.motion.bank.bank_predictor`), weighted on line by their
+        innovation likelihoods (MMAE); it starts each episode from the nominal filter's
+        converged estimate and all weight on the nominal design. Needs a state-space
+        truth and a fixed heading and speed (the bank is built for them).
+    filter_design
+        "true" (filter built for the episode's sea) or "nominal"
+        (built for ``nominal_sea`` at the episode's heading and speed, which the
+        ship knows; the sea itself is what the operator cannot know).
+    nominal_sea
+        design sea for "nominal" (default sea state 5).
+    truth
+        "state-space" (the model is the truth) or "spectral" (random-phase
+        components from the true spectrum; the filter still uses the model).
+    measured
+        measured output channels of the vessel model.
+    noise_scale
+        factor on the sensor noise std (0 = perfect sensors), >= 0.
+    hook_on
+        "fixed" (QUANTITIES are the point's own motion) or "semisub": a crane
+        hook on the generic semi-submersible alongside, both vessels in one state
+        space driven by the same sea (vessels.relative); z and vz become the point
+        minus the hook, roll and pitch stay the ship's. The ship keeps station
+        (speed 0, a sea_range's speed (0, 0)). Measured channels are the ship's
+        ("heave" = its heave at the CG); "rig_"-prefixed names are the rig's.
+    hook_point
+        (x fwd, y to port) m of the hook from the rig's centre of gravity,
+        rig axes (hook_on="semisub" only).
+    rig_heading
+        wave heading relative to the rig, deg, [0, 360); None = ``heading``
+        (the two vessels parallel). With a sea_range's heading range it must be
+        None: one fixed rig heading would turn the mooring with every sea.
     """
 
     sea: SeaState | None = None

@@ -33,6 +33,12 @@ approximates.
 
 Arrays handed out (``true_now``, ``forecast_mean``, ...) are views of internal
 buffers that later steps overwrite: copy them to keep them.
+
+Why one module of about 800 lines: :class:`DeckMotion` is one batched state machine
+whose reset and step paths (fixed sea, random seas, spectral truth, the adaptive bank)
+write into the same preallocated ring, work and noise buffers; split over modules,
+every piece would have to reach into the others' buffers. The per-sea matrices it
+consumes are built in :mod:`ship_env.motion.designs`.
 """
 
 from __future__ import annotations
@@ -65,9 +71,12 @@ _BLOCK = 256
 class DeckMotion:
     """N envs' deck motion: truth, noisy measurements, filter forecasts. See the module doc.
 
-    Args:
-        config: a :class:`MotionConfig`.
-        n_envs: N >= 1.
+    Parameters
+    ----------
+    config
+        a :class:`MotionConfig`.
+    n_envs
+        N >= 1.
 
     Call :meth:`reset` (all envs) before the first :meth:`step`. Beyond the contract:
     ``step(active)`` leaves idle envs untouched (next-step autoreset), and
@@ -111,12 +120,12 @@ class DeckMotion:
         truth0 = self._ctx.truth(key0)
         self._check_point(key0)
         filt0 = self._ctx.filter(self._filter_key(key0)) if self._estimate else None
-        m, H = len(config.measured), len(self._steps)
-        self._m, self._q, self._H = m, 4 + m, H
-        self._L = L = int(self._steps[-1]) + 1         # times kept: now .. now + max horizon
-        # Ring slots: those L and the step before now, which a step leaves in place so that
+        m, nh = len(config.measured), len(self._steps)
+        self._m, self._q, self._n_horizons = m, 4 + m, nh
+        self._span = span = int(self._steps[-1]) + 1         # times kept: now .. now + max horizon
+        # Ring slots: those span and the step before now, which a step leaves in place so that
         # previous_true needs no copy before the step (the single env's wait step).
-        self._R = L + 1
+        self._slots = span + 1
         # With random seas the model's state count depends on the sea (beam and head seas
         # excite fewer force terms): per-env matrices are zero-padded to a capacity that
         # grows when a larger model turns up. Padded states stay exactly zero.
@@ -126,7 +135,7 @@ class DeckMotion:
         self._size = np.zeros((N, 3), dtype=np.int64)  # each env's own (n, nf, r)
 
         # ---- buffers (all preallocated; a step allocates nothing)
-        self._ring = np.zeros((self._R, N, self._q))   # [quantities, measurements] per time
+        self._ring = np.zeros((self._slots, N, self._q))   # [quantities, measurements] per time
         self._rngs: list[np.random.Generator | None] = [None] * N
         self._refill_phase = np.zeros(N, dtype=np.int64)
         self._refill_groups: dict[int, np.ndarray] = {}
@@ -139,8 +148,8 @@ class DeckMotion:
         self._all_ready = False                        # a Python bool: checked every step
         self.sea_params = np.zeros((N, 4))
         self.motion_std = np.zeros((N, 4))
-        self.forecast_std = np.zeros((N, H, 4))
-        self._zeros = np.zeros((N, H, 4))
+        self.forecast_std = np.zeros((N, nh, 4))
+        self._zeros = np.zeros((N, nh, 4))
         self._zeros.setflags(write=False)
         nf0 = filt0.closed_loop.shape[0] if filt0 is not None else 0
         if self._random:
@@ -178,7 +187,7 @@ class DeckMotion:
         if bank.n_design_states != nf:
             raise RuntimeError(f"adaptive bank designs have {bank.n_design_states} states, the nominal filter {nf}")
         self._bank_x = bank.initial_state(self.n_envs)     # (N, S): G estimates, G log probabilities
-        self._bank_mean = np.zeros((self.n_envs, self._H, 4))
+        self._bank_mean = np.zeros((self.n_envs, self._n_horizons, 4))
         self._bank_prior = np.full(bank.n_designs, LOG_UNLIKELY)
         self._bank_prior[bank.nominal_index] = 0.0
 
@@ -228,17 +237,17 @@ class DeckMotion:
 
         With ``old`` buffers and their capacity, their contents are carried over, padded.
         """
-        N, n, nf, r, m, q, H = self.n_envs, self._n, self._nf, self._r, self._m, self._q, self._H
+        N, n, nf, r, m, q, nh = self.n_envs, self._n, self._nf, self._r, self._m, self._q, self._n_horizons
         w = r + m + n + q
         shapes = {"work0": (N, w), "work1": (N, w), "noise": (N, _BLOCK, r + m),
-                  "filt0": (N, m + nf + 4 * H), "filt1": (N, m + nf + 4 * H)}
+                  "filt0": (N, m + nf + 4 * nh), "filt1": (N, m + nf + 4 * nh)}
         bufs = {k: np.zeros(v) for k, v in shapes.items()}
         if old is not None:
             n0, nf0, r0 = old_sizes
             work = {1: ([r0, m, n0, q], [r, m, n, q])}
             layout = {"work0": work, "work1": work, "noise": {2: ([r0, m], [r, m])},
-                      "filt0": {1: ([m, nf0, 4 * H], [m, nf, 4 * H])},
-                      "filt1": {1: ([m, nf0, 4 * H], [m, nf, 4 * H])}}
+                      "filt0": {1: ([m, nf0, 4 * nh], [m, nf, 4 * nh])},
+                      "filt1": {1: ([m, nf0, 4 * nh], [m, nf, 4 * nh])}}
             for k in bufs:
                 bufs[k] = _embed(old[k], layout[k])
         self._work = (bufs["work0"], bufs["work1"])    # truth ping-pong [e, x, outputs]
@@ -250,11 +259,11 @@ class DeckMotion:
         n, nf, r = max(n, self._n), max(nf, self._nf), max(r, self._r)
         if (n, nf, r) == (self._n, self._nf, self._r):
             return
-        N, m, q, H = self.n_envs, self._m, self._q, self._H
+        N, m, q, nh = self.n_envs, self._m, self._q, self._n_horizons
         n0, nf0, r0 = self._n, self._nf, self._r
         if n0 == 0:
             old = None
-            mats = {"TE": np.zeros((N, m, q)), "K": np.zeros((N, m, 4 * H)), "F": np.zeros((N, 0, 4 * H))}
+            mats = {"TE": np.zeros((N, m, q)), "K": np.zeros((N, m, 4 * nh)), "F": np.zeros((N, 0, 4 * nh))}
         else:
             old = {"work0": self._work[0], "work1": self._work[1], "noise": self._noise,
                    "filt0": self._filt[0], "filt1": self._filt[1]}
@@ -262,7 +271,7 @@ class DeckMotion:
         self._n, self._nf, self._r = n, nf, r
         self._allocate_state(old, (n0, nf0, r0))
         self._TE = _embed(mats["TE"], {1: ([r0, m, n0], [r, m, n]), 2: ([n0, q], [n, q])})
-        self._K = _embed(mats["K"], {1: ([m, nf0], [m, nf]), 2: ([nf0, 4 * H], [nf, 4 * H])})
+        self._K = _embed(mats["K"], {1: ([m, nf0], [m, nf]), 2: ([nf0, 4 * nh], [nf, 4 * nh])})
         self._F = _embed(mats["F"], {1: ([nf0], [nf])})
         self._make_views()
 
@@ -316,18 +325,18 @@ class DeckMotion:
         self._w_out = tuple(row(w[:, e:]) for w in self._work)
         self._w_obs = tuple(w[:, e + n:] for w in self._work)
         self._noise_rows = [self._noise[:, p] for p in range(_BLOCK)]
-        R = self._R
-        self._ring_y = [self._ring[s, :, 4:] for s in range(R)]
-        self._ring_true = [self._ring[s, :, :4] for s in range(R)]  # views: no indexing per access
-        self._ring_lead = [self._ring[(s + self._L) % R] for s in range(R)]  # a step's new lead, from now = s
-        self._future_slots = [(s + self._steps) % R for s in range(R)]
+        slots = self._slots
+        self._ring_y = [self._ring[s, :, 4:] for s in range(slots)]
+        self._ring_true = [self._ring[s, :, :4] for s in range(slots)]  # views: no indexing per access
+        self._ring_lead = [self._ring[(s + self._span) % slots] for s in range(slots)]  # a step's new lead, from now = s
+        self._future_slots = [(s + self._steps) % slots for s in range(slots)]
         if self._kalman:
             m, nf = self._m, self._nf
             self._f_y = tuple(f[:, :m] for f in self._filt)
             self._f_in = tuple(row(f[:, :m + nf]) for f in self._filt)
             self._f_out = tuple(row(f[:, m:]) for f in self._filt)
             self._f_x = tuple(f[:, m:m + nf] for f in self._filt)
-            self._f_mean = tuple(f[:, m + nf:].reshape(N, self._H, 4) for f in self._filt)
+            self._f_mean = tuple(f[:, m + nf:].reshape(N, self._n_horizons, 4) for f in self._filt)
 
     # ------------------------------------------------------------ pickling
     #: Attributes that are views of the buffers (or hold them): rebuilt, not pickled,
@@ -406,7 +415,7 @@ class DeckMotion:
             return
         if not self._random and self._reset_fixed(rngs, idx):
             return
-        m, L = self._m, self._L
+        m, span = self._m, self._span
         plans = []
         for i in idx:
             rng = rngs[i]
@@ -416,7 +425,7 @@ class DeckMotion:
             plan = self._plan_episode(int(i), rng)
             n_i, nf_i, r_i = plan["size"]
             # One call per env: the truth's start, its run-up to the lead, the first block.
-            plan["z"] = rng.standard_normal(n_i + m + (L - 1 + _BLOCK) * (r_i + m))
+            plan["z"] = rng.standard_normal(n_i + m + (span - 1 + _BLOCK) * (r_i + m))
             # The estimate draws from a child generator that every predictor seeds (one
             # integer), so rng's stream stays the truth's whatever the predictor needs.
             child = np.random.default_rng(rng.integers(2**63))
@@ -427,20 +436,20 @@ class DeckMotion:
         n, nf, r = self._n, self._nf, self._r
         k = idx.size
         z0 = np.empty((k, n + m + nf))
-        steps = np.empty((k, L - 1 + _BLOCK, r + m))
+        steps = np.empty((k, span - 1 + _BLOCK, r + m))
         starts = np.empty((k, n + m + nf, n + nf + self._q))
         for j, plan in enumerate(plans):
             n_i, nf_i, r_i = plan["size"]
             cut = n_i + m
             z0[j] = _embed(np.concatenate([plan["z"][:cut], plan["z_e"]]), {0: ([n_i, m, nf_i], [n, m, nf])})
-            steps[j] = _embed(plan["z"][cut:].reshape(L - 1 + _BLOCK, r_i + m), {1: ([r_i, m], [r, m])})
+            steps[j] = _embed(plan["z"][cut:].reshape(span - 1 + _BLOCK, r_i + m), {1: ([r_i, m], [r, m])})
             starts[j] = _embed(plan["start"], {0: ([n_i, m, nf_i], [n, m, nf]),
                                                1: ([n_i, nf_i, self._q], [n, nf, self._q])})
             if self._random:
                 self._place(plan)
         self._start(idx, z0, starts)
-        self._fill(idx, steps[:, :L - 1])
-        self._finish_reset(idx, steps[:, L - 1:])
+        self._fill(idx, steps[:, :span - 1])
+        self._finish_reset(idx, steps[:, span - 1:])
 
     def _reset_fixed(self, rngs: Sequence[np.random.Generator], idx: np.ndarray) -> bool:
         """``reset`` for a fixed sea: the same draws, in the same order, as the general path.
@@ -451,7 +460,7 @@ class DeckMotion:
         per env: no per-env copies, and no temporaries of tens of MB at large N. Returns
         False, having drawn nothing, if the plan's sizes are not the buffers' (then the
         general path runs)."""
-        m, L, n, nf, r = self._m, self._L, self._n, self._nf, self._r
+        m, span, n, nf, r = self._m, self._span, self._n, self._nf, self._r
         k = idx.size
         for i in idx:
             if not isinstance(rngs[i], np.random.Generator):
@@ -461,7 +470,7 @@ class DeckMotion:
             return False
         self._size[idx] = plan["size"]
         cut = n + m
-        z = np.empty((k, cut + (L - 1 + _BLOCK) * (r + m)))
+        z = np.empty((k, cut + (span - 1 + _BLOCK) * (r + m)))
         z0 = np.empty((k, cut + nf))
         for j, i in enumerate(idx):
             rng = self._rngs[i] = rngs[i]
@@ -472,11 +481,11 @@ class DeckMotion:
             child = np.random.default_rng(rng.integers(2**63))
             child.standard_normal(out=z0[j, cut:])
         z0[:, :cut] = z[:, :cut]
-        steps = z[:, cut:].reshape(k, L - 1 + _BLOCK, r + m)
+        steps = z[:, cut:].reshape(k, span - 1 + _BLOCK, r + m)
         start = plan["start"]
         self._start(idx, z0, np.broadcast_to(start, (k,) + start.shape))
-        self._fill(idx, steps[:, :L - 1])
-        self._finish_reset(idx, steps[:, L - 1:])
+        self._fill(idx, steps[:, :span - 1])
+        self._finish_reset(idx, steps[:, span - 1:])
         return True
 
     def _finish_reset(self, idx: np.ndarray, block: np.ndarray) -> None:
@@ -496,11 +505,11 @@ class DeckMotion:
         temporary truth evaluates the past (warm-up) and the future (ring) of the same sea
         state the batch truth then continues from the lead.
         """
-        m, L, k, dt = self._m, self._L, idx.size, self.config.dt
+        m, span, k, dt = self._m, self._span, idx.size, self.config.dt
         kalman = self._kalman
         W = self._ctx.warmup(self._filter_key(self._truth_key)) if kalman else 0
         U = np.empty((k,) + self._spec.draw_shape)
-        z = np.empty((k, (W + L + _BLOCK) * m))
+        z = np.empty((k, (W + span + _BLOCK) * m))
         for j, i in enumerate(idx):
             rng = rngs[i]
             if not isinstance(rng, np.random.Generator):
@@ -523,12 +532,12 @@ class DeckMotion:
 
         tmp.reset_with_uniforms(shifted(-W))             # time 0 of tmp = W steps before now
         names = self._spec_names
-        record = np.concatenate([tmp.outputs(names)[:, None], tmp.simulate(None, W + L - 1, names)], axis=1)
-        noise = _apply(z[:, :(W + L) * m].reshape(k, W + L, m), self._TE)  # (k, W + L, q)
+        record = np.concatenate([tmp.outputs(names)[:, None], tmp.simulate(None, W + span - 1, names)], axis=1)
+        noise = _apply(z[:, :(W + span) * m].reshape(k, W + span, m), self._TE)  # (k, W + span, q)
         record += noise                                  # measurements get sensor noise
-        slots = (self._now + np.arange(L)) % self._R
+        slots = (self._now + np.arange(span)) % self._slots
         self._ring[slots[:, None], idx[None, :]] = record[:, W:].transpose(1, 0, 2)
-        lead = shifted(L - 1)                            # batch time 0 = the lead
+        lead = shifted(span - 1)                            # batch time 0 = the lead
         self._spec.reset_with_uniforms(lead, _mask_of(idx, self.n_envs))
         self._spec_U[idx] = lead
         if kalman:
@@ -541,7 +550,7 @@ class DeckMotion:
             nf = self._nf
             buf[idx, m:m + nf] = x
             buf[idx, m + nf:] = x @ self._F
-        self._finish_reset(idx, z[:, (W + L) * m:].reshape(k, _BLOCK, m))
+        self._finish_reset(idx, z[:, (W + span) * m:].reshape(k, _BLOCK, m))
 
 
     def _plan_episode(self, i: int, rng: np.random.Generator) -> dict[str, Any]:
@@ -566,7 +575,7 @@ class DeckMotion:
     def _place(self, plan: dict[str, Any]) -> None:
         """Write env i's (padded) matrices into the per-env stacks (random seas)."""
         i, truth = plan["i"], plan["truth"]
-        n, nf, m, q, H = self._n, self._nf, self._m, self._q, self._H
+        n, nf, m, q, nh = self._n, self._nf, self._m, self._q, self._n_horizons
         n_i, nf_i, r_i = plan["size"]
         r = self._r
         self._TE[i] = _embed(truth.TE, {0: ([r_i, m, n_i], [r, m, n]), 1: ([n_i, q], [n, q])})
@@ -574,7 +583,7 @@ class DeckMotion:
         self.motion_std[i] = truth.motion_std
         if self._kalman:
             filt = plan["filter"]
-            self._K[i] = _embed(filt.K_big, {0: ([m, nf_i], [m, nf]), 1: ([nf_i, 4 * H], [nf, 4 * H])})
+            self._K[i] = _embed(filt.K_big, {0: ([m, nf_i], [m, nf]), 1: ([nf_i, 4 * nh], [nf, 4 * nh])})
             self._F[i] = _embed(filt.F, {0: ([nf_i], [nf])})
             self.forecast_std[i] = filt.std
 
@@ -598,25 +607,25 @@ class DeckMotion:
     def _fill(self, idx: np.ndarray, e: np.ndarray) -> None:
         """Run the truth of envs ``idx`` from now to now + max horizon, filling the ring.
 
-        e: (k, L - 1, r + m) standard normals, one row per step.
+        e: (k, span - 1, r + m) standard normals, one row per step.
         """
-        n, L, k, w = self._n, self._L, idx.size, self._r + self._m
+        n, span, k, w = self._n, self._span, idx.size, self._r + self._m
         TE = self._TE[idx] if self._random else self._TE
         E, T = TE[..., :w, :], TE[..., w:, :]
         shared = T.ndim == 2
-        if shared:  # one (k (L - 1), r + m) product: the same bits as k stacked ones, one BLAS call
-            noise = np.matmul(e.reshape(-1, w), E).reshape(k, L - 1, -1).transpose(1, 0, 2)
+        if shared:  # one (k (span - 1), r + m) product: the same bits as k stacked ones, one BLAS call
+            noise = np.matmul(e.reshape(-1, w), E).reshape(k, span - 1, -1).transpose(1, 0, 2)
         else:
-            noise = _apply(e, E).transpose(1, 0, 2)    # (L - 1, k, n + q)
+            noise = _apply(e, E).transpose(1, 0, 2)    # (span - 1, k, n + q)
         # [x, outputs] of one step, ping-pong: each step's outputs go straight into its ring
-        # slot (no (L - 1, k, n + q) record: at large N its fresh pages cost more than the work).
+        # slot (no (span - 1, k, n + q) record: at large N its fresh pages cost more than the work).
         rows = np.empty((2, k, n + self._q))
         x = self._work[self._wa][idx, w:w + n]
         # A shared T: the step's own product (np.dot for one env, as in _make_views), called
-        # directly -- L - 1 products at every reset, where per-call overhead is the cost.
+        # directly -- span - 1 products at every reset, where per-call overhead is the cost.
         mul = np.dot if shared and k == 1 else np.matmul
         everyone = k == self.n_envs  # idx is arange(N) (reset's own order): whole ring slots
-        ring, R, now = self._ring, self._R, self._now
+        ring, slots, now = self._ring, self._slots, self._now
         for t, row_noise in enumerate(noise):
             row = rows[t & 1]
             if shared:
@@ -625,7 +634,7 @@ class DeckMotion:
                 _apply(x, T, out=row)
             row += row_noise
             x = row[:, :n]
-            slot = (now + 1 + t) % R
+            slot = (now + 1 + t) % slots
             if everyone:
                 ring[slot] = row[:, n:]
             else:
@@ -730,7 +739,7 @@ class DeckMotion:
         else:  # no state: outputs' is the sensor noise alone; the waves come from the truth
             self._spec.step()
             np.add(self._spec.outputs(self._spec_names), self._w_obs[b], out=self._ring_lead[now])
-        now = self._now = now + 1 if now + 1 < self._R else 0
+        now = self._now = now + 1 if now + 1 < self._slots else 0
         p = self._phase = self._phase + 1 if self._phase + 1 < _BLOCK else 0
         if refill and p in self._refill_groups:
             self._refill(p)

@@ -56,9 +56,14 @@ def encounter_frequency(omega: np.ndarray | float, speed: float, heading: float)
 
     Signed: negative where the ship overtakes the waves (fold with abs() for spectra).
 
-    Args:
-        omega: wave frequency, rad/s. speed: ship speed U >= 0, m/s.
-        heading: wave heading relative to the ship, deg (180 head, 0 following).
+    Parameters
+    ----------
+    omega
+        wave frequency, rad/s.
+    speed
+        ship speed U >= 0, m/s.
+    heading
+        wave heading relative to the ship, deg (180 head, 0 following).
     """
     a = encounter_coefficient(speed, heading)
     w = np.asarray(omega, dtype=float)
@@ -76,10 +81,16 @@ def turning_point(speed: float, heading: float) -> tuple[float, float] | None:
 def wave_frequency_branches(omega_e: np.ndarray, a: float) -> list[tuple[np.ndarray, np.ndarray]]:
     """All wave frequencies w with |w - a w^2| = omega_e, as (w, valid mask) per branch.
 
-    Args:
-        omega_e: encounter frequencies > 0, rad/s, any shape. a: U cos(heading) / g, s/rad.
-    Returns:
-        a list of (w, mask) pairs of omega_e's shape; w is meaningless where mask is False.
+    Parameters
+    ----------
+    omega_e
+        encounter frequencies > 0, rad/s, any shape.
+    a
+        U cos(heading) / g, s/rad.
+
+    Returns
+    -------
+    a list of (w, mask) pairs of omega_e's shape; w is meaningless where mask is False.
     """
     v = np.asarray(omega_e, dtype=float)
     if a == 0.0:

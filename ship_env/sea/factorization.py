@@ -143,11 +143,20 @@ def papers_sea_filter(sea: SeaState, speed: float, heading: float, single_peak: 
     driven by the single noise input. ``single_peak=True`` instead fits one six-state
     filter to the whole sea (highest peak, total m0), as in the papers' sensitivity study.
 
-    Args:
-        sea: the sea state. speed: ship speed, m/s. heading: wave heading, deg (180 head seas).
-    Raises:
-        ValueError: calm sea, or an encounter map that is many-to-one (following seas
-            with energy beyond the turning point) -- use :func:`fit_sea_filter` there.
+    Parameters
+    ----------
+    sea
+        the sea state.
+    speed
+        ship speed, m/s.
+    heading
+        wave heading, deg (180 head seas).
+
+    Raises
+    ------
+    ValueError
+        calm sea, or an encounter map that is many-to-one (following seas
+        with energy beyond the turning point) -- use :func:`fit_sea_filter` there.
     """
     _check_sea(sea)
     if is_many_to_one(sea, speed, heading):
@@ -247,12 +256,17 @@ def model_spectrum(model: LinearModel, omega: np.ndarray, output: str = OUTPUT_N
 class FitReport:
     """How well a filter's output spectrum matches a target spectrum.
 
-    Attributes:
-        hs_target, hs_fit: 4 sqrt(m0) of the target (over the grid, or as given) and of the
-            filter (exact stationary variance), m.
-        peak_frequency_target, peak_frequency_fit: frequency of the highest peak, rad/s.
-        hs_error, peak_error: relative errors fit / target - 1 (signed).
-        spectrum_error: int |S_fit - S| / int S over the grid (shape mismatch, dimensionless).
+    Attributes
+    ----------
+    hs_target, hs_fit
+        4 sqrt(m0) of the target (over the grid, or as given) and of the
+        filter (exact stationary variance), m.
+    peak_frequency_target, peak_frequency_fit
+        frequency of the highest peak, rad/s.
+    hs_error, peak_error
+        relative errors fit / target - 1 (signed).
+    spectrum_error
+        int |S_fit - S| / int S over the grid (shape mismatch, dimensionless).
     """
 
     hs_target: float
@@ -295,11 +309,18 @@ def report_fit(
 ) -> FitReport:
     """Compare ``model``'s output spectrum with a target on a grid (both one-sided).
 
-    Args:
-        model: stable filter driven by unit white noise. omega: increasing grid, rad/s, (F,).
-        target_spectrum: target S on that grid, m^2 s/rad, (F,). target_m0: the target's exact
-            variance, m^2, if known (else the trapezoidal integral over the grid: give a grid
-            that covers the tail). output: the model output compared.
+    Parameters
+    ----------
+    model
+        stable filter driven by unit white noise.
+    omega
+        increasing grid, rad/s, (F,).
+    target_spectrum
+        target S on that grid, m^2 s/rad, (F,).
+    target_m0
+        the target's exact
+        variance, m^2, if known (else the trapezoidal integral over the grid: give a grid
+        that covers the tail). output: the model output compared.
     """
     w, target = _check_grid(omega, target_spectrum)
     fit = model_spectrum(model, w, output)
@@ -437,17 +458,28 @@ def fit_sea_filter(
     and the variance error (Hs), minimised with scipy.optimize.least_squares from a few
     starting points (poles clustered on the highest peak, or shared between two peaks).
 
-    Args:
-        omega: increasing grid, rad/s, (F,) -- cover the spectrum's tail.
-        spectrum: target one-sided spectrum on the grid, m^2 s/rad, (F,).
-        order: number of states, even, 2..16.
-        log_weight: weight of the log-spectrum residuals relative to the linear ones.
-        max_nfev: evaluations per starting point. n_fit_points: size of the log-spaced
-            grid the target is resampled on for fitting (the variance uses the full grid).
-        target_m0: the variance to match, m^2, when the grid cannot integrate it (e.g. a
-            following sea's fold spike, or a truncated tail); default: trapezoid over the grid.
-    Returns:
-        LinearModel with input ``sea_noise``, output ``wave_elevation``, states ``sea_0..``.
+    Parameters
+    ----------
+    omega
+        increasing grid, rad/s, (F,) -- cover the spectrum's tail.
+    spectrum
+        target one-sided spectrum on the grid, m^2 s/rad, (F,).
+    order
+        number of states, even, 2..16.
+    log_weight
+        weight of the log-spectrum residuals relative to the linear ones.
+    max_nfev
+        evaluations per starting point.
+    n_fit_points
+        size of the log-spaced
+        grid the target is resampled on for fitting (the variance uses the full grid).
+    target_m0
+        the variance to match, m^2, when the grid cannot integrate it (e.g. a
+        following sea's fold spike, or a truncated tail); default: trapezoid over the grid.
+
+    Returns
+    -------
+    LinearModel with input ``sea_noise``, output ``wave_elevation``, states ``sea_0..``.
     """
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not (2 <= order <= 16) or order % 2:
         raise ValueError(f"order = {order!r} must be an even integer in [2, 16]")

@@ -77,9 +77,12 @@ def jonswap_normalisation(gamma: float, sigma: tuple[float, float] = JONSWAP_SIG
 def bretschneider(omega: np.ndarray | float, hs: float, peak_period: float) -> np.ndarray:
     """Bretschneider spectrum (papers' form), m^2 s/rad, same shape as ``omega`` (rad/s).
 
-    Args:
-        hs: significant wave height, m (>= 0).
-        peak_period: peak (modal) period, s; modal frequency wm = 2 pi / peak_period.
+    Parameters
+    ----------
+    hs
+        significant wave height, m (>= 0).
+    peak_period
+        peak (modal) period, s; modal frequency wm = 2 pi / peak_period.
     """
     hs = check_range("hs", hs, 0.0, math.inf)
     peak_period = check_range("peak_period", peak_period, 0.0, math.inf, low_open=True)
@@ -99,9 +102,17 @@ def jonswap(
 ) -> np.ndarray:
     """JONSWAP spectrum normalised so that 4 sqrt(m0) = hs, m^2 s/rad; peak at wm.
 
-    Args:
-        hs: significant wave height, m. peak_period: s. gamma: peak enhancement [1, 10]
-        (gamma = 1 is Bretschneider). sigma: widths below/above the peak.
+    Parameters
+    ----------
+    hs
+        significant wave height, m.
+    peak_period
+        s.
+    gamma
+        peak enhancement [1, 10]
+    (gamma = 1 is Bretschneider).
+    sigma
+        widths below/above the peak.
     """
     hs = check_range("hs", hs, 0.0, math.inf)
     peak_period = check_range("peak_period", peak_period, 0.0, math.inf, low_open=True)

@@ -63,13 +63,20 @@ SEA_STATE_TABLE: dict[int, tuple[float, float, str]] = {
 class SeaState:
     """A unidirectional sea: a wind sea and an optional swell, each Bretschneider or JONSWAP.
 
-    Attributes:
-        hs: significant wave height of the wind sea, m, in [0, 20] (0 = calm).
-        peak_period: its peak (modal) period, s, in [2, 25].
-        shape: "bretschneider" (papers) or "jonswap".
-        gamma: JONSWAP peak enhancement in [1, 10] (ignored for Bretschneider).
-        swell_hs, swell_peak_period: the swell component, m and s (both or neither).
-        swell_shape, swell_gamma: its spectrum shape and peak enhancement.
+    Attributes
+    ----------
+    hs
+        significant wave height of the wind sea, m, in [0, 20] (0 = calm).
+    peak_period
+        its peak (modal) period, s, in [2, 25].
+    shape
+        "bretschneider" (papers) or "jonswap".
+    gamma
+        JONSWAP peak enhancement in [1, 10] (ignored for Bretschneider).
+    swell_hs, swell_peak_period
+        the swell component, m and s (both or neither).
+    swell_shape, swell_gamma
+        its spectrum shape and peak enhancement.
     """
 
     hs: float

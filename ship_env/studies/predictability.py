@@ -120,20 +120,33 @@ def predictability(
 ) -> PredictabilityResult:
     """Theory and Monte Carlo error curves for one group and sea.
 
-    Args:
-        group: "heave-pitch", "sway-roll-yaw", "semisub" or "relative" (see GROUPS).
-        sea: the sea (default sea state 5: Hs 3.048 m, modal frequency 0.72 rad/s).
-        speed, heading: m/s and deg (defaults: the papers' case for the group).
-        measured: channels measured by the filter; None for perfect state knowledge.
-        noise: measurement-noise scale (1 = MeasurementModel's default levels).
-        horizons: prediction times, s (multiples of dt).
-        dt: sampling step, s.
-        spectral_truth: Monte Carlo truth from wave components through the exact response.
-        white_noise: replace the narrow-band hull vibration by white noise of the same
-            variance (what the filter assumes, so theory and Monte Carlo then agree).
-        n_records, duration_s: Monte Carlo size (records x seconds each).
-        seed: seeds the Monte Carlo's numpy Generator.
-        progress: optional callable(int) advanced by the number of simulated steps.
+    Parameters
+    ----------
+    group
+        "heave-pitch", "sway-roll-yaw", "semisub" or "relative" (see GROUPS).
+    sea
+        the sea (default sea state 5: Hs 3.048 m, modal frequency 0.72 rad/s).
+    speed, heading
+        m/s and deg (defaults: the papers' case for the group).
+    measured
+        channels measured by the filter; None for perfect state knowledge.
+    noise
+        measurement-noise scale (1 = MeasurementModel's default levels).
+    horizons
+        prediction times, s (multiples of dt).
+    dt
+        sampling step, s.
+    spectral_truth
+        Monte Carlo truth from wave components through the exact response.
+    white_noise
+        replace the narrow-band hull vibration by white noise of the same
+        variance (what the filter assumes, so theory and Monte Carlo then agree).
+    n_records, duration_s
+        Monte Carlo size (records x seconds each).
+    seed
+        seeds the Monte Carlo's numpy Generator.
+    progress
+        optional callable(int) advanced by the number of simulated steps.
     """
     sea = SeaState.from_code(5) if sea is None else sea
     vessel = build_model(group, sea, speed, heading)

@@ -118,19 +118,32 @@ def sensitivity(
 ) -> SensitivityResult:
     """rms forecast error of a filter designed for ``sea`` on true seas with one parameter off.
 
-    Args:
-        group: "heave-pitch" or "sway-roll-yaw".
-        sea: nominal (design) sea; default sea state 5 (Hs 3.048 m, modal frequency 0.72 rad/s).
-            It must be single-peaked: the swell of the spectrum case is added here.
-        speed, heading: m/s and deg; default the papers' case for the group.
-        measured: measured channels (default the group's motions); noise: scale of the default
-            sensor noise (> 0).
-        horizons: forecast times, s (positive multiples of dt).
-        modal_mismatch, hs_mismatch: relative errors of the true sea (fractions, > -1).
-        heading_mismatch_deg: true heading minus nominal, deg.
-        swell_hs, swell_peak_period: the swell (m, s; JONSWAP) of the double-peaked true sea.
-        parameters: which of ``PARAMETERS`` to run.
-        progress: optional callable(int) advanced by one per case.
+    Parameters
+    ----------
+    group
+        "heave-pitch" or "sway-roll-yaw".
+    sea
+        nominal (design) sea; default sea state 5 (Hs 3.048 m, modal frequency 0.72 rad/s).
+        It must be single-peaked: the swell of the spectrum case is added here.
+    speed, heading
+        m/s and deg; default the papers' case for the group.
+    measured
+        measured channels (default the group's motions);
+    noise
+        scale of the default
+        sensor noise (> 0).
+    horizons
+        forecast times, s (positive multiples of dt).
+    modal_mismatch, hs_mismatch
+        relative errors of the true sea (fractions, > -1).
+    heading_mismatch_deg
+        true heading minus nominal, deg.
+    swell_hs, swell_peak_period
+        the swell (m, s; JONSWAP) of the double-peaked true sea.
+    parameters
+        which of ``PARAMETERS`` to run.
+    progress
+        optional callable(int) advanced by one per case.
 
     Returns rows ``{"parameter", "mismatch", "rms_error_pct": {motion: [per horizon]},
     "matched_error_pct": {...}, "sea_only_error_pct": {...}, "true_sea": {...}}``; a true sea without the motion at all

@@ -36,12 +36,18 @@ _MSS_TO_OURS = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
 class ReferenceHydrodynamics:
     """Non-dimensional zero-speed radiation coefficients of a reference hull, our axes.
 
-    Attributes:
-        name: the reference hull.
-        frequency: non-dimensional frequency w sqrt(L/g), shape (F,), increasing, first 0.
-        added_mass: A_ij / (rho nabla L^(n_i + n_j)), shape (F, 6, 6).
-        damping: B_ij / (rho nabla sqrt(g/L) L^(n_i + n_j)), shape (F, 6, 6).
-        length, volume: the reference hull's L (m) and nabla (m^3), for the record.
+    Attributes
+    ----------
+    name
+        the reference hull.
+    frequency
+        non-dimensional frequency w sqrt(L/g), shape (F,), increasing, first 0.
+    added_mass
+        A_ij / (rho nabla L^(n_i + n_j)), shape (F, 6, 6).
+    damping
+        B_ij / (rho nabla sqrt(g/L) L^(n_i + n_j)), shape (F, 6, 6).
+    length, volume
+        the reference hull's L (m) and nabla (m^3), for the record.
     """
 
     name: str

@@ -359,19 +359,31 @@ def exact_response(dyn: ShipDynamics, omega: np.ndarray) -> np.ndarray:
 class VesselModel:
     """A vessel in a sea: rational state-space model plus its exact frequency response.
 
-    Attributes:
-        sea: the sea the forces and coefficients were built for (SeaState).
-        speed: ship speed, m/s. heading: wave heading, deg (180 head seas).
-        particulars: the ship (ShipParticulars).
-        sea_filter: LinearModel, input "sea_noise" (unit white noise), output "wave_elevation" (m).
-        response: LinearModel, input "wave_elevation" (m), outputs the motions
-            ("heave" m, "heave_velocity" m/s, "pitch" rad, "pitch_rate" rad/s, and/or
-            "sway", "sway_velocity", "roll", "roll_rate", "yaw", "yaw_rate") and deck points.
-        linear: sea_filter.series(response): input "sea_noise", outputs those of
-            response followed by "wave_elevation".
-        coefficients: name -> (value, unit, source) for every model coefficient.
-        dynamics: the frozen matrices behind both models (ShipDynamics).
-        deck_points: name -> (x, y), m from G (x forward, y to port).
+    Attributes
+    ----------
+    sea
+        the sea the forces and coefficients were built for (SeaState).
+    speed
+        ship speed, m/s.
+    heading
+        wave heading, deg (180 head seas).
+    particulars
+        the ship (ShipParticulars).
+    sea_filter
+        LinearModel, input "sea_noise" (unit white noise), output "wave_elevation" (m).
+    response
+        LinearModel, input "wave_elevation" (m), outputs the motions
+        ("heave" m, "heave_velocity" m/s, "pitch" rad, "pitch_rate" rad/s, and/or
+        "sway", "sway_velocity", "roll", "roll_rate", "yaw", "yaw_rate") and deck points.
+    linear
+        sea_filter.series(response): input "sea_noise", outputs those of
+        response followed by "wave_elevation".
+    coefficients
+        name -> (value, unit, source) for every model coefficient.
+    dynamics
+        the frozen matrices behind both models (ShipDynamics).
+    deck_points
+        name -> (x, y), m from G (x forward, y to port).
     """
 
     sea: SeaState
@@ -393,11 +405,20 @@ class VesselModel:
     def with_deck_point(self, x: float, y: float, name: str) -> "VesselModel":
         """A copy with outputs f"{name}_z" (m) and f"{name}_vz" (m/s): z - x pitch + y roll and its rate.
 
-        Args:
-            x: distance forward of G, m. y: distance to port of G, m. name: output prefix.
-        Raises:
-            ValueError: non-finite x or y, a name already used, or a point that needs a
-                group the model lacks (heave always; pitch if x != 0; roll if y != 0).
+        Parameters
+        ----------
+        x
+            distance forward of G, m.
+        y
+            distance to port of G, m.
+        name
+            output prefix.
+
+        Raises
+        ------
+        ValueError
+            non-finite x or y, a name already used, or a point that needs a
+            group the model lacks (heave always; pitch if x != 0; roll if y != 0).
         """
         for label, value in (("x", x), ("y", y)):
             if not isinstance(value, (int, float)) or not math.isfinite(value):

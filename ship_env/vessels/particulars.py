@@ -23,18 +23,33 @@ LONG_TON = 1016.0469088  # kg per long ton (2240 lb), exact
 class ShipParticulars:
     """Main particulars of a monohull, SI.
 
-    Attributes:
-        name: label.
-        length: length between perpendiculars L, m.
-        beam: moulded beam B, m.
-        draft: mean draft T, m.
-        block_coefficient: Cb = nabla / (L B T).
-        gm: transverse metacentric height GM, m.
-        lcg: longitudinal centre of gravity, m, positive FORWARD of midships.
-        stated_displacement: the displacement the source quotes, kg (documentation only:
-            the model's mass is rho * nabla so that the ship floats at its stated draft).
-        rho: sea-water density, kg/m^3. g: gravity, m/s^2.
-        pitch_gyradius_ratio: k55 / L. yaw_gyradius_ratio: k66 / L.
+    Attributes
+    ----------
+    name
+        label.
+    length
+        length between perpendiculars L, m.
+    beam
+        moulded beam B, m.
+    draft
+        mean draft T, m.
+    block_coefficient
+        Cb = nabla / (L B T).
+    gm
+        transverse metacentric height GM, m.
+    lcg
+        longitudinal centre of gravity, m, positive FORWARD of midships.
+    stated_displacement
+        the displacement the source quotes, kg (documentation only:
+        the model's mass is rho * nabla so that the ship floats at its stated draft).
+    rho
+        sea-water density, kg/m^3.
+    g
+        gravity, m/s^2.
+    pitch_gyradius_ratio
+        k55 / L.
+    yaw_gyradius_ratio
+        k66 / L.
     """
 
     name: str

@@ -138,13 +138,24 @@ class RelativeMotionModel:
     ``.linear`` (input "sea_noise"), ``.sea``, ``.speed`` (0), ``.heading`` (the ship's,
     deg), ``.motion_rao``, ``.rational_rao``, ``.particulars`` (the ship's).
 
-    Attributes:
-        ship, rig: the two VesselModels (deck point "spot" and "hook" added).
-        rig_heading: wave heading relative to the rig, deg.
-        hook: (x, y) m, rig axes from the rig's G; spot: (x, y) m, ship axes from the ship's G.
-        ship_position: (x, y) m of the ship's G in rig axes.
-        delay: the all-pass fit; lagged: "ship" or "rig" (the downwave vessel) or None.
-        name: prefix of the relative outputs.
+    Attributes
+    ----------
+    ship, rig
+        the two VesselModels (deck point "spot" and "hook" added).
+    rig_heading
+        wave heading relative to the rig, deg.
+    hook
+        (x, y) m, rig axes from the rig's G;
+    spot
+        (x, y) m, ship axes from the ship's G.
+    ship_position
+        (x, y) m of the ship's G in rig axes.
+    delay
+        the all-pass fit;
+    lagged
+        "ship" or "rig" (the downwave vessel) or None.
+    name
+        prefix of the relative outputs.
     """
 
     sea: SeaState
@@ -225,17 +236,29 @@ def relative_motion_model(sea: SeaState, heading: float = 180.0, *, ship_heading
                           rig: SemiSubParticulars = GENERIC_SEMISUB) -> RelativeMotionModel:
     """The DD-963 alongside the semi-submersible in ``sea``; relative motion of ``spot`` and ``hook``.
 
-    Args:
-        sea: the sea both vessels see.
-        heading: wave heading relative to the rig, deg [0, 360) (180: waves from ahead of the rig).
-        ship_heading: wave heading relative to the ship, deg; default = ``heading`` (ship parallel to the rig).
-        hook: (x, y) m in rig axes from the rig's G (x forward, y to port).
-        spot: (x, y) m in ship axes from the ship's G; the hook hangs over it.
-        ship_speed: must be 0.0 m/s (station keeping alongside).
-        name: prefix of the relative outputs f"{name}_z", f"{name}_vz" (spot minus hook).
-        rig: the rig's particulars.
-    Raises:
-        ValueError: a non-zero ship_speed, bad points, headings or name.
+    Parameters
+    ----------
+    sea
+        the sea both vessels see.
+    heading
+        wave heading relative to the rig, deg [0, 360) (180: waves from ahead of the rig).
+    ship_heading
+        wave heading relative to the ship, deg; default = ``heading`` (ship parallel to the rig).
+    hook
+        (x, y) m in rig axes from the rig's G (x forward, y to port).
+    spot
+        (x, y) m in ship axes from the ship's G; the hook hangs over it.
+    ship_speed
+        must be 0.0 m/s (station keeping alongside).
+    name
+        prefix of the relative outputs f"{name}_z", f"{name}_vz" (spot minus hook).
+    rig
+        the rig's particulars.
+
+    Raises
+    ------
+    ValueError
+        a non-zero ship_speed, bad points, headings or name.
     """
     if not (isinstance(ship_speed, (int, float)) and not isinstance(ship_speed, bool) and ship_speed == 0.0):
         raise ValueError(f"ship_speed must be 0.0 m/s (station keeping alongside the rig: a moving ship's "

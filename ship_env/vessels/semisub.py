@@ -23,6 +23,10 @@ Horizontal forces enter the moments through their Froude-Krylov part only: surge
 sway are not modelled, and in long waves the rig surges/sways with the orbital motion,
 where the members' horizontal diffraction (added-mass) force is balanced by the
 surge-pitch / sway-roll added-mass coupling (docs/model.md sec. 8.3).
+
+Why one module of about 750 lines: one hull, in the order docs/model.md sec. 8 derives
+it (particulars, geometry, excitation, coefficients, the rational force fit, the model,
+the sea filter); the later parts use the earlier ones' private geometry.
 """
 
 from __future__ import annotations
@@ -55,19 +59,36 @@ _BAND = (0.05, 2.5)  # rad/s: where zeros are searched and the force fitted (the
 class SemiSubParticulars:
     """Geometry of a twin-pontoon, four-column rig (SI; circular members).
 
-    Attributes:
-        name: label.
-        pontoon_length: L_p, m (each of two pontoons, along x).
-        pontoon_diameter: D_p, m (circular section).
-        pontoon_spacing: b_p, m, centreline to centreline (pontoons at y = +-b_p/2).
-        column_diameter: D_c, m (four columns, on the pontoons' centrelines).
-        column_spacing: l_c, m, fore-aft between column axes (columns at x = +-l_c/2).
-        draft: T, m, keel (pontoon bottom) to still waterline.
-        kg: KG, m, centre of gravity above keel.
-        roll_gyradius, pitch_gyradius: m (radii of gyration of the rig's mass about G).
-        added_mass_coefficient: Ca of a circular cylinder in cross-flow (DNV-RP-C205 App. D: 1.0).
-        drag_coefficient: Cd of the pontoons in vertical cross-flow (DNV-RP-C205 sec. 6.7).
-        rho: kg/m^3. g: m/s^2.
+    Attributes
+    ----------
+    name
+        label.
+    pontoon_length
+        L_p, m (each of two pontoons, along x).
+    pontoon_diameter
+        D_p, m (circular section).
+    pontoon_spacing
+        b_p, m, centreline to centreline (pontoons at y = +-b_p/2).
+    column_diameter
+        D_c, m (four columns, on the pontoons' centrelines).
+    column_spacing
+        l_c, m, fore-aft between column axes (columns at x = +-l_c/2).
+    draft
+        T, m, keel (pontoon bottom) to still waterline.
+    kg
+        KG, m, centre of gravity above keel.
+    roll_gyradius, pitch_gyradius
+        m (radii of gyration of the rig's mass about G).
+    added_mass_coefficient
+        Ca of a circular cylinder in cross-flow (DNV-RP-C205 App.
+    D
+        1.0).
+    drag_coefficient
+        Cd of the pontoons in vertical cross-flow (DNV-RP-C205 sec. 6.7).
+    rho
+        kg/m^3.
+    g
+        m/s^2.
     """
 
     name: str = "generic twin-pontoon semi-submersible"
