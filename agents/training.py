@@ -15,10 +15,22 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from agents.files import save_model_atomic, write_atomic
+from gymnasium.envs.registration import registry
 
+import ship_env  # noqa: F401  registers the env ids
+from agents.files import save_model_atomic, write_atomic
+from ship_env.checks import check_choice
+from ship_env.motion import PREDICTORS as ENV_PREDICTORS
+
+#: The ship-env tasks: the ids ship_env registers with Gymnasium, in its order. Training,
+#: the RL Zoo settings (agents.zoo) and the command line's --env offer these.
+ENVS = tuple(env_id for env_id, spec in registry.items() if str(spec.entry_point).startswith("ship_env."))
+DEFAULT_ENV = "ShipLanding-v0"
 ALGOS = ("ppo", "dqn", "sac")
-PREDICTORS = ("kalman", "none", "oracle")
+#: What a policy can be trained to observe: every env predictor but "adaptive". The adaptive
+#: bank's forecasts have "kalman"'s layout, so a policy trained on "kalman" runs on them as
+#: it is (``ship-env benchmark --predictor adaptive``); the benchmark's views are these.
+PREDICTORS = tuple(p for p in ENV_PREDICTORS if p != "adaptive")
 
 #: Hyperparameters per algorithm. Episodes last 5-600 steps and the reward (win/lose at
 #: contact) arrives only at the end, so gamma stays high (0.99 over 0.1 s steps is a 10 s
@@ -40,7 +52,7 @@ class TrainConfig:
     """One training run (written as config.json beside the model)."""
 
     algo: str
-    env: str = "ShipLanding-v0"
+    env: str = DEFAULT_ENV
     predictor: str = "kalman"
     timesteps: int = 100_000
     seed: int = 0
@@ -56,10 +68,10 @@ class TrainConfig:
     EVAL_SEED_OFFSET = 1_000_000
 
     def validate(self) -> "TrainConfig":
-        if self.algo not in ALGOS:
-            raise ValueError(f"--algo {self.algo!r} is not valid; choose one of {list(ALGOS)}")
-        if self.predictor not in PREDICTORS:
-            raise ValueError(f"--predictor {self.predictor!r} is not valid; choose one of {list(PREDICTORS)}")
+        """Check the choices and fill in what they imply (SAC's continuous actions, the
+        algorithm's hyperparameters); returns ``self``. ValueError names a bad choice."""
+        check_choice("algo", self.algo, ALGOS)
+        check_choice("predictor", self.predictor, PREDICTORS)
         continuous = bool(self.env_kwargs.get("continuous", False))
         if self.algo == "sac" and not continuous:
             if self.env != "ShipLanding-v0":
@@ -77,11 +89,17 @@ def make_env(config: TrainConfig, n_envs: int, seed: int) -> Any:
     """The SB3 VecEnv (batched, VecMonitor) for a config."""
     from stable_baselines3.common.vec_env import VecMonitor
 
-    import ship_env  # noqa: F401  registers the ids
     from ship_env.envs.sb3 import make_sb3_vec_env
 
     kwargs = {**config.env_kwargs, "predictor": config.predictor}
     return VecMonitor(make_sb3_vec_env(config.env, n_envs=n_envs, seed=seed, **kwargs))
+
+
+def _algorithms() -> dict[str, Any]:
+    """algo name -> its SB3 class (imported on first use: torch is slow to load)."""
+    from stable_baselines3 import DQN, PPO, SAC
+
+    return {"ppo": PPO, "dqn": DQN, "sac": SAC}
 
 
 def _progress_callback(bar_update: Callable[[int], Any]) -> Any:
@@ -113,7 +131,6 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
     out/config.json, out/best_model.zip and out/evaluations.npz (EvalCallback) and
     out/checkpoints/."""
     import torch
-    from stable_baselines3 import DQN, PPO, SAC
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.utils import set_random_seed
 
@@ -138,7 +155,7 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
     ]
     if progress is not None:
         callbacks.append(_progress_callback(progress))
-    cls = {"ppo": PPO, "dqn": DQN, "sac": SAC}[config.algo]
+    cls = _algorithms()[config.algo]
     model = cls("MlpPolicy", env, seed=config.seed, verbose=verbose, device="cpu", **config.hyperparams)
     model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks))
     path = out / "model.zip"
@@ -150,8 +167,6 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
 
 def load_model(path: Path) -> tuple[Any, dict[str, Any] | None]:
     """An SB3 model from a zip and the config.json beside it (None if absent)."""
-    from stable_baselines3 import DQN, PPO, SAC
-
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"model {path}: no such file")
@@ -159,7 +174,7 @@ def load_model(path: Path) -> tuple[Any, dict[str, Any] | None]:
     config = json.loads(cfg_path.read_text()) if cfg_path.exists() else None
     order = [config["algo"]] if config and config.get("algo") in ALGOS else []
     order += [a for a in ALGOS if a not in order]
-    classes = {"ppo": PPO, "dqn": DQN, "sac": SAC}
+    classes = _algorithms()
     last: Exception | None = None
     for algo in order:  # without config.json, try each algorithm's loader
         try:

@@ -169,7 +169,7 @@ def test_console_script_reports_without_traceback():
 
 
 def test_every_subcommand_has_help(capsys):
-    from agents.commands import SUBCOMMANDS
+    from agents.cli.main import SUBCOMMANDS
 
     for name in SUBCOMMANDS:
         with pytest.raises(SystemExit) as stop:

@@ -13,13 +13,11 @@ from __future__ import annotations
 
 from typing import Any
 
-ENVS = ("ShipLanding-v0", "CraneTransfer-v0")
+from agents.training import ENVS, HYPERPARAMS
 
 
 def hyperparams_for(algo: str, n_timesteps: float = 2e5) -> dict[str, dict[str, Any]]:
     """env id -> rl_zoo3 hyperparameters (n_envs, n_timesteps, policy and the algo's kwargs)."""
-    from agents.training import HYPERPARAMS
-
     common = {"policy": "MlpPolicy", "n_timesteps": float(n_timesteps),
               # rl_zoo3 wraps each env in a DummyVecEnv of single envs: fewer than
               # ship-env train's 32 batched envs keep its Python loop affordable.

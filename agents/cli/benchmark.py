@@ -21,33 +21,20 @@ import sys
 import time
 from pathlib import Path
 
-from agents.cli import add_json_argument, add_sea_arguments, emit_json, positive_int, progress_bar
+from agents.cli.args import (
+    DEFAULT_SEA_STATE, add_env_argument, add_json_argument, add_sea_arguments, emit_json, number_list, positive_int,
+    progress_bar,
+)
 
 HELP = "success rate of predictive vs non-predictive timing over a grid of seas"
 
-ENVS = ("ShipLanding-v0", "CraneTransfer-v0")
-HOOKS = ("fixed", "semisub")  # CraneTransfer-v0's hook keyword
-PREDICTORS = ("kalman", "adaptive")  # the env predictors whose forecasts the agents' views share
-#: --quick: four sea states, 200 episodes per agent and sea (about a minute per env on 2 cores).
+#: The default grid (sea states 4-7), and --quick's 200 episodes per agent and sea (about
+#: a minute per env on 2 cores); 200 is also the default without --quick.
 QUICK = {"sea_states": (4, 5, 6, 7), "episodes": 200}
 
 
-def _number_list(name: str, kind: type = float):
-    """argparse type: a comma list of numbers of ``kind`` (int or float)."""
-    what = "whole numbers" if kind is int else "numbers"
-
-    def parse(text: str) -> list:
-        try:
-            values = [kind(p) for p in text.split(",") if p.strip()]
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a comma list of {what}, got {text!r}") from None
-        if not values:
-            raise argparse.ArgumentTypeError(f"{name} must list at least one value")
-        return values
-    return parse
-
-
 def _model(text: str) -> tuple[str, Path]:
+    """argparse type of --model: NAME=FILE -> (name, path)."""
     name, eq, path = text.partition("=")
     if not eq or not name.strip() or not path.strip():
         raise argparse.ArgumentTypeError(f"--model must be NAME=FILE, got {text!r}")
@@ -55,20 +42,24 @@ def _model(text: str) -> tuple[str, Path]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", choices=ENVS, default="ShipLanding-v0", help="environment id (default ShipLanding-v0)")
+    """The options of ``ship-env benchmark``."""
+    from agents.benchmark import VIEW_PREDICTORS
+    from ship_env.motion import HOOKS
+
+    add_env_argument(parser)
     parser.add_argument("--episodes", type=positive_int("--episodes"), default=None,
                         help="episodes per agent and sea (default 200, also with --quick)")
-    parser.add_argument("--sea-states", type=_number_list("--sea-states", int), default=None, metavar="C1,C2,...",
+    parser.add_argument("--sea-states", type=number_list("--sea-states", int), default=None, metavar="C1,C2,...",
                         help="sea-state codes of the grid (default 4,5,6,7)")
-    parser.add_argument("--headings", type=_number_list("--headings"), default=None, metavar="D1,D2,...",
+    parser.add_argument("--headings", type=number_list("--headings"), default=None, metavar="D1,D2,...",
                         help="wave headings of the grid, deg (default: --heading or 135)")
-    parser.add_argument("--speeds", type=_number_list("--speeds"), default=None, metavar="U1,U2,...",
+    parser.add_argument("--speeds", type=number_list("--speeds"), default=None, metavar="U1,U2,...",
                         help="ship speeds of the grid, m/s (default: --speed or 4.72)")
     add_sea_arguments(parser)
     parser.add_argument("--hook", choices=HOOKS, default=None,
                         help="CraneTransfer-v0 only: the crane's hook 'fixed' (default) or on the semi-submersible "
                              "('semisub': judged on deck-minus-hook motion; speeds must be 0, the default then)")
-    parser.add_argument("--predictor", choices=PREDICTORS, default="kalman",
+    parser.add_argument("--predictor", choices=VIEW_PREDICTORS, default="kalman",
                         help="the env's forecasts: 'kalman' (the filter designed for each sea, default) or "
                              "'adaptive' (a bank around --nominal-sea-state, weights learnt on line)")
     parser.add_argument("--nominal-sea-state", type=positive_int("--nominal-sea-state"), default=None,
@@ -91,6 +82,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _agents(text: str | None) -> list[str]:
+    """--agents: the rule agents' texts (default agents.benchmark.DEFAULT_AGENTS)."""
     from agents.benchmark import DEFAULT_AGENTS
 
     if text is None:
@@ -120,7 +112,9 @@ def _hook_kwargs(args: argparse.Namespace) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``ship-env benchmark``: run the grid, write the files, print the summary (or --json)."""
     from agents import benchmark as bench
+    from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED
 
     if args.sea_state is not None and args.sea_states is not None:
         raise ValueError("give --sea-state or --sea-states, not both")
@@ -130,15 +124,15 @@ def run(args: argparse.Namespace) -> int:
     codes = args.sea_states or ([args.sea_state] if args.sea_state is not None else None)
     if codes is None:
         codes = list(QUICK["sea_states"])
-    episodes = args.episodes or (QUICK["episodes"] if args.quick else 200)
-    headings = args.headings or [135.0 if args.heading is None else args.heading]
+    episodes = args.episodes or QUICK["episodes"]
+    headings = args.headings or [DEFAULT_HEADING if args.heading is None else args.heading]
     env_kwargs = _hook_kwargs(args)
     hook = f" hook={env_kwargs['hook']}," if env_kwargs else ""
     if args.nominal_sea_state is not None and args.predictor != "adaptive":
         raise ValueError("--nominal-sea-state needs --predictor adaptive")
     if args.predictor == "adaptive":
-        env_kwargs["nominal_sea"] = 5 if args.nominal_sea_state is None else args.nominal_sea_state
-    default_speed = 0.0 if env_kwargs.get("hook") == "semisub" else 15.5 * 0.3048
+        env_kwargs["nominal_sea"] = DEFAULT_SEA_STATE if args.nominal_sea_state is None else args.nominal_sea_state
+    default_speed = 0.0 if env_kwargs.get("hook") == "semisub" else DEFAULT_SPEED
     speeds = args.speeds or [default_speed if args.speed is None else args.speed]
     seas = bench.sea_grid(codes, headings, speeds, hs=args.hs, peak_period=args.peak_period)
     agents = _agents(args.agents)

@@ -14,16 +14,20 @@ import json
 import sys
 from pathlib import Path
 
-from agents.cli import (
-    add_json_argument, add_sea_arguments, emit_json, parse_channels, positive_float, positive_int, progress_bar, save_figure_atomic, sea_from_args,
-    write_atomic,
+from agents.cli.args import (
+    add_json_argument, add_sea_arguments, check_noise, emit_json, parse_channels, positive_float, positive_int,
+    progress_bar, sea_from_args,
 )
+from agents.files import save_figure_atomic, write_atomic
 
 HELP = "rms prediction error vs prediction time (the papers' Figs. 2-6)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--group", choices=("heave-pitch", "sway-roll-yaw", "semisub", "relative"), default="heave-pitch",
+    """The options of ``ship-env predictability``."""
+    from ship_env.vessels.catalog import GROUPS
+
+    parser.add_argument("--group", choices=tuple(GROUPS), default="heave-pitch",
                         help="which decoupled motion group (default heave-pitch)")
     parser.add_argument("--measure", default="full-state", metavar="full-state|CH1,CH2",
                         help="'full-state' (perfect state knowledge, default) or a comma list of measured "
@@ -52,6 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _noise_list(text: str) -> list[float]:
+    """--noise-sweep: a comma list of noise scales >= 0."""
     try:
         values = [float(part) for part in text.split(",") if part.strip()]
     except ValueError:
@@ -62,13 +67,14 @@ def _noise_list(text: str) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``ship-env predictability``: the curves (theory and Monte Carlo), printed or --json, and --out files."""
     import numpy as np
 
     from ship_env.studies import predictability as study
+    from ship_env.vessels.catalog import DT
 
     measured = parse_channels(args.measure)
-    if args.noise is not None and not (args.noise >= 0 and np.isfinite(args.noise)):
-        raise ValueError(f"--noise must be a finite number >= 0, got {args.noise}")
+    check_noise(args.noise)
     noise = args.noise if args.noise is not None else (study.LARGE_NOISE if measured is not None else 1.0)
     sweep = _noise_list(args.noise_sweep) if args.noise_sweep else None
     if sweep is not None and measured is None:
@@ -76,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     sea = sea_from_args(args)
     horizons = np.round(np.arange(0.0, args.horizon + 1e-9, 0.5), 10)
 
-    total = study.monte_carlo_steps(args.duration, study.DT, horizons, filtered=measured is not None)
+    total = study.monte_carlo_steps(args.duration, DT, horizons, filtered=measured is not None)
     with progress_bar("predictability (Monte Carlo)", total=total, unit="step") as bar:
         result = study.predictability(
             group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,

@@ -20,16 +20,22 @@ import json
 import sys
 from pathlib import Path
 
-from agents.cli import (
-    add_json_argument, add_sea_arguments, emit_json, parse_channels, positive_float, positive_int, progress_bar, save_figure_atomic,
-    sea_from_args, write_atomic,
+from agents.cli.args import (
+    add_json_argument, add_sea_arguments, emit_json, parse_channels, positive_float, positive_int, progress_bar,
+    sea_from_args,
 )
+from agents.files import save_figure_atomic, write_atomic
 
 HELP = "rms prediction error vs errors in the design sea (modal frequency, Hs, heading, swell)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--group", choices=("heave-pitch", "sway-roll-yaw"), default="heave-pitch",
+    """The options of ``ship-env sensitivity``."""
+    from ship_env.vessels.catalog import GROUPS
+
+    # The papers' studies are of the ship: its two motion groups, not the rig's or the pair's.
+    ship_groups = tuple(g for g in GROUPS if g not in ("semisub", "relative"))
+    parser.add_argument("--group", choices=ship_groups, default="heave-pitch",
                         help="which decoupled motion group (default heave-pitch)")
     parser.add_argument("--measure", default=None, metavar="CH1,CH2",
                         help="comma list of measured channels (default: the group's motions)")
@@ -53,6 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``ship-env sensitivity``: the mismatch study (or --adaptive), printed or --json, and --out files."""
     from ship_env.studies import sensitivity as study
 
     measured = None if args.measure is None else parse_channels(args.measure)
@@ -92,14 +99,14 @@ def _report(args: argparse.Namespace, stem: str, payload: dict, markdown: str, f
 
 
 def _run_adaptive(args: argparse.Namespace, sea, measured) -> int:
+    """``ship-env sensitivity --adaptive``: the on-line estimation / adaptive predictor study."""
     from ship_env.studies import adaptive as study
 
     if args.swell_hs is not None or args.swell_peak_period is not None:
         raise ValueError("--swell-hs/--swell-peak-period apply to the sensitivity study, not --adaptive")
-    duration = 1200.0 if args.duration is None else args.duration
-    records = 8 if args.records is None else args.records
+    given = {"duration_s": args.duration, "n_records": args.records}  # None: the study's default
     with progress_bar("adaptive", total=None, unit="run") as bar:
         payload = study.adaptive_study(group=args.group, sea=sea, speed=args.speed, heading=args.heading,
-                                       measured=measured, noise=args.noise, duration_s=duration,
-                                       n_records=records, seed=args.seed, progress=bar.update)
+                                       measured=measured, noise=args.noise, seed=args.seed, progress=bar.update,
+                                       **{k: v for k, v in given.items() if v is not None})
     return _report(args, "adaptive", payload, study.adaptive_markdown(payload), lambda: study.adaptive_plots(payload))

@@ -11,40 +11,40 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.cli import add_json_argument, add_sea_arguments, emit_json, positive_int, progress_bar
+from agents.cli.args import (
+    add_env_argument, add_json_argument, add_sea_arguments, emit_json, positive_int, progress_bar, sea_kwargs,
+)
 
 HELP = "success rate of a trained model on its env (seeds SEED + e)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from agents.commands.benchmark import ENVS
-
+    """The options of ``ship-env evaluate``."""
     parser.add_argument("--model", type=Path, required=True, metavar="FILE", help="an SB3 model zip")
     parser.add_argument("--episodes", type=positive_int("--episodes"), default=100, help="episodes (default 100)")
-    parser.add_argument("--env", choices=ENVS, default=None, help="environment id (default: the model's)")
+    add_env_argument(parser, from_model=True)
     parser.add_argument("--seed", type=int, default=0, help="episode e is reset with seed SEED + e (default 0)")
     add_sea_arguments(parser)
     add_json_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
+    """``ship-env evaluate``: the model's success rate on its env (or --env), printed or --json."""
     from agents import benchmark as bench
-    from agents.commands.train import sea_kwargs
-    from agents.training import load_model
+    from agents.training import DEFAULT_ENV, TrainConfig, load_model
 
     if not args.model.exists():
         raise FileNotFoundError(f"--model {args.model}: no such file")
     _, config = load_model(args.model)
     config = config or {}
-    env_id = args.env or config.get("env", "ShipLanding-v0")
+    env_id = args.env or config.get("env", DEFAULT_ENV)
     env_kwargs = {**config.get("env_kwargs", {}), **sea_kwargs(args)}
-    predictor = config.get("predictor", "kalman")
+    predictor = config.get("predictor", TrainConfig.predictor)
     probe = bench.make_vector_env(env_id, 1, env_kwargs, predictor)
     cfg = probe.unwrapped.config
     sea = bench.Sea(float(cfg.hs), float(cfg.peak_period), float(cfg.heading), float(cfg.speed))
     probe.close()
-    sea_keys = ("hs", "peak_period", "heading", "speed")
-    env_kwargs = {k: v for k, v in env_kwargs.items() if k not in sea_keys}
+    env_kwargs = {k: v for k, v in env_kwargs.items() if k not in sea.env_kwargs()}  # the Sea carries those
     name = args.model.stem if args.model.stem != "model" else args.model.parent.name
     with progress_bar(f"evaluate {name}", total=args.episodes, unit="episode") as bar:
         result = bench.run_benchmark(env_id, [sea], agents=(), models={name: args.model}, episodes=args.episodes,

@@ -15,51 +15,43 @@ import sys
 import time
 from pathlib import Path
 
-from agents.cli import add_json_argument, add_sea_arguments, emit_json, positive_int, progress_bar
+from agents.cli.args import (
+    add_env_argument, add_json_argument, add_sea_arguments, emit_json, positive_int, progress_bar, sea_kwargs,
+)
 
 HELP = "train PPO / DQN / SAC on ShipLanding-v0 or CraneTransfer-v0"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from agents.commands.benchmark import ENVS
+    """The options of ``ship-env train`` (defaults: agents.training.TrainConfig's)."""
+    from agents.training import ALGOS, PREDICTORS, TrainConfig
 
-    parser.add_argument("--algo", choices=("ppo", "dqn", "sac"), required=True, help="SB3 algorithm")
-    parser.add_argument("--env", choices=ENVS, default="ShipLanding-v0", help="environment id (default ShipLanding-v0)")
-    parser.add_argument("--predictor", choices=("kalman", "none", "oracle"), default="kalman",
+    default = TrainConfig(algo=ALGOS[0])
+    parser.add_argument("--algo", choices=ALGOS, required=True, help="SB3 algorithm")
+    add_env_argument(parser)
+    parser.add_argument("--predictor", choices=PREDICTORS, default=default.predictor,
                         help="what the agent observes: Kalman forecasts (default), none, or the true future")
-    parser.add_argument("--timesteps", type=positive_int("--timesteps"), default=100_000,
-                        help="training env steps (default 100000)")
+    parser.add_argument("--timesteps", type=positive_int("--timesteps"), default=default.timesteps,
+                        help=f"training env steps (default {default.timesteps})")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="run directory")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the model and the training envs (default 0)")
-    parser.add_argument("--n-envs", type=positive_int("--n-envs"), default=32, help="parallel training envs (default 32)")
-    parser.add_argument("--eval-freq", type=positive_int("--eval-freq"), default=10_000,
-                        help="env steps between evaluations (default 10000)")
-    parser.add_argument("--eval-episodes", type=positive_int("--eval-episodes"), default=50,
-                        help="episodes per evaluation (default 50)")
-    parser.add_argument("--checkpoint-freq", type=positive_int("--checkpoint-freq"), default=50_000,
-                        help="env steps between checkpoints (default 50000)")
+    parser.add_argument("--seed", type=int, default=default.seed,
+                        help=f"seed of the model and the training envs (default {default.seed})")
+    parser.add_argument("--n-envs", type=positive_int("--n-envs"), default=default.n_envs,
+                        help=f"parallel training envs (default {default.n_envs})")
+    parser.add_argument("--eval-freq", type=positive_int("--eval-freq"), default=default.eval_freq,
+                        help=f"env steps between evaluations (default {default.eval_freq})")
+    parser.add_argument("--eval-episodes", type=positive_int("--eval-episodes"), default=default.eval_episodes,
+                        help=f"episodes per evaluation (default {default.eval_episodes})")
+    parser.add_argument("--checkpoint-freq", type=positive_int("--checkpoint-freq"), default=default.checkpoint_freq,
+                        help=f"env steps between checkpoints (default {default.checkpoint_freq})")
     parser.add_argument("--continuous", action="store_true",
                         help="ShipLanding-v0 with a vertical-speed command (Box) instead of hold/commit")
     add_sea_arguments(parser)
     add_json_argument(parser)
 
 
-def sea_kwargs(args: argparse.Namespace) -> dict:
-    """Env keywords for the sea options that were given (the env's defaults otherwise)."""
-    from agents.cli import sea_from_args
-
-    kwargs = {}
-    if args.sea_state is not None or args.hs is not None or args.peak_period is not None:
-        sea = sea_from_args(args)
-        kwargs.update(hs=sea.hs, peak_period=sea.peak_period)
-    if args.heading is not None:
-        kwargs["heading"] = args.heading
-    if args.speed is not None:
-        kwargs["speed"] = args.speed
-    return kwargs
-
-
 def run(args: argparse.Namespace) -> int:
+    """``ship-env train``: train, then print the run's summary (JSON, also without --json)."""
     from agents.training import TrainConfig, train
 
     env_kwargs = sea_kwargs(args)

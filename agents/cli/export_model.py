@@ -15,34 +15,40 @@ import io
 import sys
 from pathlib import Path
 
-from agents.cli import add_sea_arguments, emit_json, parse_channels, sea_from_args, write_atomic
+from agents.cli.args import add_json_argument, add_sea_arguments, check_noise, emit_json, parse_channels, sea_from_args
+from agents.files import write_atomic
 
 HELP = "write the continuous-time model (A, B, C, names, measurement matrices) to an .npz file"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--group", choices=("heave-pitch", "sway-roll-yaw", "semisub", "relative"), default="heave-pitch",
+    """The options of ``ship-env export-model``."""
+    from ship_env.vessels.catalog import DT, GROUPS
+
+    parser.add_argument("--group", choices=tuple(GROUPS), default="heave-pitch",
                         help="which motion group (default heave-pitch)")
     parser.add_argument("--measure", default="full-state", metavar="full-state|CH1,CH2",
                         help="'full-state' (no measurement matrices) or measured channels, e.g. heave,pitch")
     parser.add_argument("--noise", type=float, default=None, metavar="SCALE",
                         help="measurement-noise scale for R (default: as ship-env predictability)")
-    parser.add_argument("--dt", type=float, default=None, metavar="S", help="sampling step for R, s (default 0.1)")
+    parser.add_argument("--dt", type=float, default=None, metavar="S", help=f"sampling step for R, s (default {DT:g})")
     add_sea_arguments(parser)
     parser.add_argument("--out", type=Path, required=True, metavar="FILE.npz", help="where to write the model")
-    parser.add_argument("--json", action="store_true", help="print a JSON summary on stdout and nothing else")
+    add_json_argument(parser, help="print a JSON summary on stdout and nothing else")
 
 
 def run(args: argparse.Namespace) -> int:
+    """``ship-env export-model``: build the group's model and write the .npz (atomically)."""
     import numpy as np
 
-    from ship_env.studies import predictability as study
     from ship_env.simulate import MeasurementModel
+    from ship_env.studies.predictability import LARGE_NOISE
+    from ship_env.vessels.catalog import DT, build_model
 
     if args.out.suffix != ".npz":
         raise ValueError(f"--out must end in .npz, got {str(args.out)!r}")
     sea = sea_from_args(args)
-    vessel = study.build_model(args.group, sea, args.speed, args.heading)
+    vessel = build_model(args.group, sea, args.speed, args.heading)
     model = vessel.linear
     arrays = {
         "A": model.A, "B": model.B, "C": model.C,
@@ -52,12 +58,10 @@ def run(args: argparse.Namespace) -> int:
     }
     measured = parse_channels(args.measure)
     if measured is not None:
-        dt = study.DT if args.dt is None else args.dt
+        dt = DT if args.dt is None else args.dt
         if not (dt > 0 and np.isfinite(dt)):
             raise ValueError(f"--dt must be a positive number of seconds, got {args.dt}")
-        noise = study.LARGE_NOISE if args.noise is None else args.noise
-        if not (noise >= 0 and np.isfinite(noise)):
-            raise ValueError(f"--noise must be a finite number >= 0, got {args.noise}")
+        noise = LARGE_NOISE if check_noise(args.noise) is None else args.noise
         unknown = [name for name in measured if name not in model.output_names]
         if unknown:
             raise ValueError(f"--measure: {unknown} are not outputs; choose from {list(model.output_names)}")

@@ -1,0 +1,189 @@
+"""What the subcommands share: argument types, the sea and --json options, progress, output.
+
+argparse types raise ``argparse.ArgumentTypeError`` naming the option; checks that need
+more than one option (or a subcommand's default) raise ValueError, which
+:func:`agents.cli.main.main` reports as one line with exit status 2. This module imports
+only the standard library at load time: what an option needs from ship_env or agents'
+library is imported inside the function that adds it, so ``ship-env --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
+
+__all__ = [
+    "DEFAULT_SEA_STATE", "add_env_argument", "add_json_argument", "add_sea_arguments", "check_noise", "emit_json",
+    "finite_float", "number_list", "parse_channels", "positive_float", "positive_int", "progress_bar",
+    "sea_from_args", "sea_kwargs",
+]
+
+#: The sea when no sea option is given: sea state 5, the papers' case.
+DEFAULT_SEA_STATE = 5
+
+
+# --------------------------------------------------------------------------- argparse types
+
+def _float_parser(name: str, positive: bool) -> Callable[[str], float]:
+    """argparse type: a finite float (and > 0 when ``positive``), errors naming the option."""
+    requirement = "a positive number" if positive else "a finite number"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be {requirement}, got {text!r}") from None
+        if not math.isfinite(value) or (positive and value <= 0):
+            raise argparse.ArgumentTypeError(f"{name} must be {requirement}, got {text!r}")
+        return value
+
+    return parse
+
+
+def positive_float(name: str) -> Callable[[str], float]:
+    """argparse type for option ``name``: a finite number > 0."""
+    return _float_parser(name, positive=True)
+
+
+def finite_float(name: str) -> Callable[[str], float]:
+    """argparse type for option ``name``: a finite number."""
+    return _float_parser(name, positive=False)
+
+
+def positive_int(name: str) -> Callable[[str], int]:
+    """argparse type for option ``name``: a whole number > 0."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a whole number, got {text!r}") from None
+        if value <= 0:
+            raise argparse.ArgumentTypeError(f"{name} must be a positive whole number, got {text!r}")
+        return value
+
+    return parse
+
+
+def number_list(name: str, kind: type = float) -> Callable[[str], list]:
+    """argparse type for option ``name``: a comma list of numbers of ``kind`` (int or float)."""
+    what = "whole numbers" if kind is int else "numbers"
+
+    def parse(text: str) -> list:
+        try:
+            values = [kind(p) for p in text.split(",") if p.strip()]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a comma list of {what}, got {text!r}") from None
+        if not values:
+            raise argparse.ArgumentTypeError(f"{name} must list at least one value")
+        return values
+
+    return parse
+
+
+# --------------------------------------------------------------------------- shared options
+
+def add_sea_arguments(parser: argparse.ArgumentParser, defaults: dict[str, float] | None = None) -> None:
+    """The one-sea overrides shared by every subcommand: --sea-state --hs --peak-period --heading --speed."""
+    defaults = defaults or {}
+    group = parser.add_argument_group(f"sea (defaults: sea state {DEFAULT_SEA_STATE}, the papers' case)")
+    group.add_argument("--sea-state", type=int, default=None, metavar="CODE",
+                       help=f"sea-state code 1-9 (sets Hs and peak period; default {DEFAULT_SEA_STATE})")
+    group.add_argument("--hs", type=positive_float("--hs"), default=None, metavar="M",
+                       help="significant wave height, m (overrides --sea-state)")
+    group.add_argument("--peak-period", type=positive_float("--peak-period"), default=None, metavar="S",
+                       help="spectral peak period, s (overrides --sea-state)")
+    group.add_argument("--heading", type=finite_float("--heading"), default=defaults.get("heading"),
+                       metavar="DEG", help="wave heading relative to the ship, deg: 180 head, 90 beam, 0 following")
+    group.add_argument("--speed", type=finite_float("--speed"), default=defaults.get("speed"), metavar="M/S",
+                       help="ship speed, m/s")
+
+
+def add_json_argument(parser: argparse.ArgumentParser,
+                      help: str = "print one JSON object on stdout and nothing else") -> None:  # noqa: A002
+    """--json: the one JSON object on stdout that every number-producing subcommand offers."""
+    parser.add_argument("--json", action="store_true", help=help)
+
+
+def add_env_argument(parser: argparse.ArgumentParser, from_model: bool = False) -> None:
+    """--env, one of the ship-env task ids (``agents.training.ENVS``).
+
+    Parameters
+    ----------
+    parser
+        The subcommand's parser.
+    from_model
+        Default None, meaning the env a model was trained on (``ship-env evaluate``),
+        instead of ``agents.training.DEFAULT_ENV``.
+    """
+    from agents.training import DEFAULT_ENV, ENVS
+
+    if from_model:
+        parser.add_argument("--env", choices=ENVS, default=None, help="environment id (default: the model's)")
+    else:
+        parser.add_argument("--env", choices=ENVS, default=DEFAULT_ENV, help=f"environment id (default {DEFAULT_ENV})")
+
+
+# --------------------------------------------------------------------------- reading the options
+
+def sea_from_args(args: argparse.Namespace):
+    """SeaState from --sea-state / --hs / --peak-period (ValueError on bad values)."""
+    from ship_env.sea import SeaState
+
+    base = SeaState.from_code(DEFAULT_SEA_STATE if args.sea_state is None else args.sea_state)
+    hs = base.hs if args.hs is None else args.hs
+    peak_period = base.peak_period if args.peak_period is None else args.peak_period
+    return SeaState(hs=hs, peak_period=peak_period)
+
+
+def sea_kwargs(args: argparse.Namespace) -> dict[str, float]:
+    """Env keywords for the sea options that were given (the env's defaults otherwise)."""
+    kwargs = {}
+    if args.sea_state is not None or args.hs is not None or args.peak_period is not None:
+        sea = sea_from_args(args)
+        kwargs.update(hs=sea.hs, peak_period=sea.peak_period)
+    if args.heading is not None:
+        kwargs["heading"] = args.heading
+    if args.speed is not None:
+        kwargs["speed"] = args.speed
+    return kwargs
+
+
+def parse_channels(text: str) -> tuple[str, ...] | None:
+    """--measure: 'full-state' -> None, else a comma list of channel names."""
+    if text.strip() == "full-state":
+        return None
+    channels = tuple(part.strip() for part in text.split(",") if part.strip())
+    if not channels:
+        raise ValueError(f"--measure must be 'full-state' or a comma list of channels, got {text!r}")
+    return channels
+
+
+def check_noise(noise: float | None) -> float | None:
+    """--noise as given: None (the subcommand's default) or a finite scale >= 0 (ValueError otherwise)."""
+    if noise is not None and not (noise >= 0 and math.isfinite(noise)):
+        raise ValueError(f"--noise must be a finite number >= 0, got {noise}")
+    return noise
+
+
+# --------------------------------------------------------------------------- output
+
+@contextmanager
+def progress_bar(desc: str, total: int | None = None, unit: str = "it") -> Iterator[Any]:
+    """A tqdm progress bar on stderr (shown on a terminal, silent in logs); yields the bar."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=False, disable=None,
+               mininterval=0.5, dynamic_ncols=True)
+    try:
+        yield bar
+    finally:
+        bar.close()
+
+
+def emit_json(payload: dict[str, Any]) -> None:
+    """The one JSON object a --json run prints on stdout."""
+    sys.stdout.write(json.dumps(payload, allow_nan=False) + "\n")
