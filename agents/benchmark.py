@@ -37,11 +37,19 @@ import numpy as np
 
 from agents.files import save_figure_atomic, write_atomic
 from agents.rules import RULE_AGENTS, RuleAgent, TaskSpec, make_rule_agent, parse_agent_spec
+from agents.training import PREDICTORS as TRAINED_PREDICTORS
+from agents.training import load_model
+from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED
+from ship_env.motion import PREDICTORS as ENV_PREDICTORS
 
 DEFAULT_AGENTS = ("immediate", "non-predictive", "predictive", "oracle")
-VIEWS = ("kalman", "none", "oracle")
-#: Env predictors whose observation the views are built from (same layout, own forecasts).
-VIEW_PREDICTORS = ("kalman", "adaptive")
+#: The views, each named after the env predictor whose observation it reproduces: what a
+#: policy can be trained to observe (agents.training.PREDICTORS), the rule agents included.
+VIEWS = TRAINED_PREDICTORS
+#: Env predictors whose observation the views are cut from: those whose forecasts are
+#: estimates (same layout, own forecasts); "none" has no forecast blocks to fill, and
+#: "oracle" is what the views make of the truth.
+VIEW_PREDICTORS = tuple(p for p in ENV_PREDICTORS if p not in ("none", "oracle"))
 #: The observation exactly as the env gives it (``ship-env evaluate`` on the model's own env).
 NATIVE = "native"
 
@@ -86,8 +94,8 @@ class Sea:
         return self.as_dict()
 
 
-def sea_grid(sea_states: Sequence[int] = (5,), headings: Sequence[float] = (135.0,),
-             speeds: Sequence[float] = (15.5 * 0.3048,), hs: float | None = None,
+def sea_grid(sea_states: Sequence[int] = (5,), headings: Sequence[float] = (DEFAULT_HEADING,),
+             speeds: Sequence[float] = (DEFAULT_SPEED,), hs: float | None = None,
              peak_period: float | None = None) -> list[Sea]:
     """The product sea states x headings x speeds; ``hs``/``peak_period`` override the
     sea states with one sea (either alone replaces that value of every sea state)."""
@@ -133,8 +141,6 @@ def rule_contestant(text: str, spec: TaskSpec) -> Contestant:
 def model_contestant(name: str, path: Path, spec: TaskSpec, native: bool = False) -> Contestant:
     """A trained SB3 model; its view from config.json beside it, else from its observation
     size. ``native``: it observes the env as built (``ship-env evaluate``)."""
-    from agents.training import load_model
-
     model, config = load_model(path)
     predictor = (config or {}).get("predictor")
     size = int(np.prod(model.observation_space.shape))
@@ -182,8 +188,15 @@ class Episode:
     sea_signature: str               # digest of the true deck motion over the first max-horizon s
 
 
-class _Views:
-    """Turns the Kalman env's observations into each view (see the module docstring)."""
+class ObservationViews:
+    """The observation each view gets from the one env of a cell (see the module docstring).
+
+    ``views(view, obs, rows)`` takes the env's observations ``obs`` (N, D) and returns
+    those of its rows ``rows`` as view ``view`` sees them: "kalman" and "native" as they
+    are; "none" without the forecast blocks (what predictor="none" observes); "oracle"
+    with the forecast means replaced by the true future of those rows, std 0 (what
+    predictor="oracle" observes, clipped to the observation space like it).
+    """
 
     def __init__(self, venv: Any, spec: TaskSpec) -> None:
         self.venv = venv
@@ -207,9 +220,11 @@ class _Views:
         return out
 
 
-def _signature(motion: Any, i: int) -> str:
-    """Digest of env i's true deck motion now and at the horizons (m, m/s, rad), rounded
-    to 1e-8: batches of different sizes sum in different orders (differences ~1e-15)."""
+def sea_signature(motion: Any, i: int) -> str:
+    """An episode's ``sea_signature`` (results.csv): a digest of env ``i``'s true deck motion
+    now and at the horizons (m, m/s, rad) in ``motion`` (an env's ``task.motion``, just
+    after reset). Rounded to 1e-8 first: batches of different sizes sum in different
+    orders (differences ~1e-15), and the same seed must give the same signature."""
     truth = np.concatenate([motion.true_now[i][None], motion.true_future[i]])
     rounded = np.round(np.asarray(truth, dtype=np.float64), 8) + 0.0  # + 0.0: no -0.0
     return hashlib.sha1(np.ascontiguousarray(rounded).tobytes()).hexdigest()[:12]
@@ -245,7 +260,7 @@ def run_cell(env_id: str, sea: Sea, cell: int, contestants_for: Callable[[TaskSp
         raise ValueError(f"views need an env with forecasts: predictor in {VIEW_PREDICTORS}, got {predictor!r}")
     n_agents = len(contestants)
     venv = make_vector_env(env_id, n_agents * width, kwargs, predictor)
-    views = _Views(venv, spec)
+    views = ObservationViews(venv, spec)
     motion = venv.unwrapped.task.motion
     n = venv.num_envs
     owner = np.repeat(np.arange(n_agents), width)                 # slot -> agent index
@@ -270,7 +285,7 @@ def run_cell(env_id: str, sea: Sea, cell: int, contestants_for: Callable[[TaskSp
         return seeds
 
     obs, _ = venv.reset(seed=assign(np.arange(n)))
-    signature = {i: _signature(motion, i) for i in range(n)}
+    signature = {i: sea_signature(motion, i) for i in range(n)}
     states: list[Any] = [None] * n_agents
     starts = [np.ones(width, bool) for _ in range(n_agents)]
     results: list[Episode] = []
@@ -297,7 +312,7 @@ def run_cell(env_id: str, sea: Sea, cell: int, contestants_for: Callable[[TaskSp
         seeds = assign(done)
         obs, _ = venv.reset(seed=seeds, options={"reset_mask": ended})
         for i in done:
-            signature[i] = _signature(motion, i)
+            signature[i] = sea_signature(motion, i)
             a = owner[i]
             starts[a][i - rows_of[a][0]] = True
     venv.close()

@@ -68,7 +68,7 @@ def test_pool_episode_equals_single_env(tiny: bench.BenchmarkResult) -> None:
     for e in [r for r in tiny.episodes if r.agent == "immediate" and r.cell == 0][-3:]:
         env.reset(seed=e.seed)
         motion = env.unwrapped.task.motion
-        assert bench._signature(motion, 0) == e.sea_signature
+        assert bench.sea_signature(motion, 0) == e.sea_signature
         while True:
             _, _, term, trunc, info = env.step(1)
             if term or trunc:
@@ -87,7 +87,7 @@ def test_views_match_the_envs() -> None:
     # The oracle view built from an oracle env's own truth is that env's observation.
     venv = bench.make_vector_env("ShipLanding-v0", 3, {}, predictor="oracle")
     obs, _ = venv.reset(seed=3)
-    views = bench._Views(venv, TaskSpec.from_env(venv))
+    views = bench.ObservationViews(venv, TaskSpec.from_env(venv))
     np.testing.assert_allclose(views("oracle", obs, np.arange(3)), obs, atol=1e-6)
     assert views("none", obs, np.arange(3)).shape == (3, n)
     venv.close()
