@@ -34,6 +34,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ship_env.checks import check_positive, check_range
+
 #: Order of the forecast quantities (ship_env.motion.DeckMotion.QUANTITIES).
 Z, VZ, ROLL, PITCH = range(4)
 
@@ -212,8 +214,7 @@ class NonPredictiveAgent(RuleAgent):
     def __init__(self, spec: TaskSpec, window_s: float = 1.0, velocity_fraction: float = 1.0,
                  angle_fraction: float = 1.0) -> None:
         super().__init__(spec)
-        if not (window_s >= 2 * spec.dt):
-            raise ValueError(f"window_s = {window_s!r} must be at least two time steps ({2 * spec.dt} s)")
+        check_range("window_s", window_s, 2 * spec.dt, math.inf)  # at least two time steps
         self.samples = int(round(window_s / spec.dt)) + 1
         self.velocity_fraction = float(velocity_fraction)
         self.angle_fraction = float(angle_fraction)
@@ -285,10 +286,8 @@ class PredictiveAgent(RuleAgent):
                  clearance: float = 0.0, max_window_s: float = 40.0) -> None:
         super().__init__(spec)
         for label, value in (("k", k), ("pad_s", pad_s), ("clearance", clearance)):
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{label} = {value!r} must be a finite number >= 0")
-        if not (0 < velocity_fraction <= 10):
-            raise ValueError(f"velocity_fraction = {velocity_fraction!r} must lie in (0, 10]")
+            check_positive(label, value, allow_zero=True)
+        check_range("velocity_fraction", velocity_fraction, 0.0, 10.0, low_open=True)
         self.k, self.pad_s = float(k), float(pad_s)
         self.velocity_fraction, self.clearance = float(velocity_fraction), float(clearance)
         dt = spec.dt
