@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agents.cli import main
 from predictors import AdaptivePredictor, KalmanPredictor, UpCrossingEstimator
 from ship_env.motion import bank
 from ship_env.studies import adaptive as study
@@ -119,10 +118,3 @@ def test_bad_inputs_are_named() -> None:
         AdaptivePredictor([p, p], [0.6, 0.5])
     with pytest.raises(ValueError, match="upcrossing"):
         AdaptivePredictor([p, p], [0.5, 0.6], weighting="upcrossing")
-
-
-def test_cli_adaptive_bad_args_exit_2(capsys) -> None:
-    assert main(["sensitivity", "--adaptive", "--duration", "10"]) == 2
-    assert main(["sensitivity", "--adaptive", "--swell-hs", "1"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2

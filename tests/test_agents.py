@@ -174,45 +174,6 @@ def test_agent_specs_and_errors(landing: TaskSpec) -> None:
 # --------------------------------------------------------------------------- training (slow)
 
 @pytest.mark.slow
-def test_train_evaluate_benchmark_tiny(tmp_path, capsys) -> None:
-    import json
-
-    from agents.cli import main
-
-    out = tmp_path / "ppo"
-    assert main(["train", "--algo", "ppo", "--timesteps", "512", "--n-envs", "4", "--eval-freq", "256",
-                 "--eval-episodes", "2", "--checkpoint-freq", "256", "--seed", "3", "--out", str(out), "--json"]) == 0
-    payload = json.loads(capsys.readouterr().out)
-    config = json.loads((out / "config.json").read_text())
-    assert config["algo"] == "ppo" and config["predictor"] == "kalman" and config["seed"] == 3
-    assert (out / "model.zip").exists() and (out / "evaluations.npz").exists() and list((out / "checkpoints").iterdir())
-    assert payload["model"].endswith("model.zip")
-    assert main(["evaluate", "--model", str(out / "model.zip"), "--episodes", "4", "--json"]) == 0
-    rows = json.loads(capsys.readouterr().out)["results"]
-    assert rows[0]["agent"] == "ppo" and rows[0]["episodes"] == 4
-    assert main(["benchmark", "--sea-states", "5", "--episodes", "3", "--agents", "immediate", "--model",
-                 f"mine={out / 'model.zip'}", "--out", str(tmp_path / "b"), "--no-plots", "--json"]) == 0
-    assert [r["agent"] for r in json.loads(capsys.readouterr().out)["results"]] == ["immediate", "mine"]
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("algo", ["dqn", "sac"])
-def test_train_dqn_and_sac(algo: str, tmp_path, capsys) -> None:
-    import json
-
-    from agents.cli import main
-
-    out = tmp_path / algo
-    assert main(["train", "--algo", algo, "--timesteps", "256", "--n-envs", "2", "--eval-freq", "10000",
-                 "--out", str(out), "--json"]) == 0
-    config = json.loads((out / "config.json").read_text())
-    err = capsys.readouterr().err
-    if algo == "sac":  # set automatically, and said
-        assert config["env_kwargs"]["continuous"] is True and "continuous=True" in err
-    assert main(["evaluate", "--model", str(out / "model.zip"), "--episodes", "2", "--json"]) == 0
-
-
-@pytest.mark.slow
 def test_rl_zoo_trains_on_our_env(tmp_path) -> None:
     """The documented RL Zoo command, on a tiny budget; its model runs in the benchmark."""
     import os

@@ -1,4 +1,5 @@
-"""The benchmark harness: statistics, common random numbers, views, files, the CLI."""
+"""The benchmark harness: statistics, common random numbers, views, files
+(``ship-env benchmark``: tests/test_cli.py)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ import pytest
 
 import ship_env  # noqa: F401
 from agents import benchmark as bench
-from agents.cli import main
 from agents.rules import ImmediateAgent, TaskSpec
 
 
@@ -115,35 +115,6 @@ def test_outputs_written(tiny: bench.BenchmarkResult, tmp_path: Path) -> None:
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-def test_cli_json(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    code = main(["benchmark", "--sea-states", "5", "--episodes", "4", "--agents", "immediate,predictive",
-                 "--out", str(tmp_path), "--no-plots", "--json"])
-    out = capsys.readouterr().out
-    assert code == 0
-    payload = json.loads(out)  # exactly one JSON object on stdout
-    assert [r["agent"] for r in payload["results"]] == ["immediate", "predictive"]
-    assert payload["results"][0]["sea"]["hs"] == 3.048
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["benchmark", "--episodes", "0"], "--episodes"),
-    (["benchmark", "--agents", "foo"], "unknown agent"),
-    (["benchmark", "--sea-states", "5,x"], "--sea-states"),
-    (["benchmark", "--sea-state", "5", "--sea-states", "4,5"], "not both"),
-    (["benchmark", "--model", "nofile"], "NAME=FILE"),
-    (["benchmark", "--model", "m=/nonexistent.zip"], "no such file"),
-    (["benchmark", "--env", "Pendulum-v1"], "--env"),
-    (["train", "--algo", "a2c", "--out", "x"], "--algo"),
-    (["train", "--algo", "dqn", "--continuous", "--out", "x"], "dqn needs Discrete"),
-    (["train", "--algo", "sac", "--env", "CraneTransfer-v0", "--out", "x"], "continuous"),
-    (["evaluate", "--model", "/nonexistent.zip"], "no such file"),
-])
-def test_cli_bad_arguments(argv: list[str], message: str, capsys: pytest.CaptureFixture) -> None:
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and message in err and "Traceback" not in err
-
-
 def test_immediate_agent_in_pool_matches_rule() -> None:
     """A contestant is any object with SB3's predict: the harness runs it like a model."""
     seas = bench.sea_grid((5,))
@@ -164,13 +135,3 @@ def test_adaptive_predictor_same_seas_as_kalman(tiny: bench.BenchmarkResult) -> 
     sig = lambda r: {(e.agent, e.cell, e.episode): e.sea_signature for e in r.episodes}  # noqa: E731
     assert sig(adaptive) == sig(tiny)
     assert adaptive.config["predictor"] == "adaptive"
-
-
-def test_cli_adaptive_and_its_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    code = main(["benchmark", "--sea-states", "6", "--episodes", "3", "--agents", "predictive",
-                 "--predictor", "adaptive", "--nominal-sea-state", "5", "--out", str(tmp_path), "--no-plots", "--json"])
-    payload = json.loads(capsys.readouterr().out)
-    assert code == 0 and payload["config"]["predictor"] == "adaptive"
-    assert payload["config"]["env_kwargs"]["nominal_sea"] == 5
-    assert main(["benchmark", "--nominal-sea-state", "5"]) == 2
-    assert "needs --predictor adaptive" in capsys.readouterr().err

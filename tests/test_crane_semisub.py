@@ -3,10 +3,8 @@ relative motion of deck spot and hook (ship and rig in one state space, one sea)
 
 from __future__ import annotations
 
-import json
 import time
 import warnings
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -14,7 +12,6 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import ship_env  # noqa: F401  registers the ids
-from agents.cli import main
 from ship_env.envs.crane import SEMISUB_CARGO_POINT
 from ship_env.motion import DeckMotion, MotionConfig
 from ship_env.vessels.relative import RelativeMotionModel
@@ -128,26 +125,3 @@ def test_vector_env_equals_sync_vector_env(env: gym.Env) -> None:
         np.testing.assert_allclose(r1[1], r2[1], rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(r1[2], r2[2])
         np.testing.assert_array_equal(r1[3], r2[3])
-
-
-def test_benchmark_cli_runs_semisub(env: gym.Env, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    code = main(["benchmark", "--env", ENV, "--hook", "semisub", "--sea-states", "5", "--episodes", "3",
-                 "--agents", "non-predictive,predictive", "--out", str(tmp_path), "--no-plots", "--json"])
-    captured = capsys.readouterr()
-    assert code == 0 and "speed 0" in captured.err
-    payload = json.loads(captured.out)
-    assert {"env", "config", "results"} <= set(payload)
-    assert payload["config"]["env_kwargs"] == {"hook": "semisub"}
-    assert [r["agent"] for r in payload["results"]] == ["non-predictive", "predictive"]
-    assert all(r["sea"]["speed"] == 0.0 and r["episodes"] == 3 for r in payload["results"])
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["--hook", "semisub", "--speed", "3"], "speeds must be 0"),
-    (["--hook", "semisub", "--env", "ShipLanding-v0"], "CraneTransfer-v0 only"),
-])
-def test_benchmark_cli_refuses_bad_hook_use(argv: list[str], message: str, capsys: pytest.CaptureFixture) -> None:
-    args = ["benchmark", "--env", ENV, "--episodes", "1", "--no-plots", *argv]
-    assert main(args) == 2
-    err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err

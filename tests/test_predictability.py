@@ -1,15 +1,11 @@
-"""The papers' predictability curves (OTC 4388 Figs. 2-6), the CLI that prints them, export-model."""
+"""The papers' predictability curves (OTC 4388 Figs. 2-6); ``ship-env predictability`` and
+``export-model`` are tested in tests/test_cli.py."""
 
 from __future__ import annotations
-
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from agents.cli import main
 from predictors import predictable_horizon
 from ship_env.studies import predictability as study
 from ship_env.sea import SeaState
@@ -118,78 +114,3 @@ def test_bad_measure_channel_names_the_choices():
         study.predictability("heave-pitch", SEA5, measured=("roll",), n_records=1, duration_s=1.0)
     with pytest.raises(ValueError, match="group"):
         study.predictability("surge", SEA5)
-
-
-# --------------------------------------------------------------------------- CLI
-def test_cli_json_keys(capsys):
-    assert main(["predictability", "--records", "2", "--duration", "20", "--json"]) == 0
-    payload = json.loads(capsys.readouterr().out)
-    assert {"horizons_s", "theory_pct", "monte_carlo_pct", "model"} <= set(payload)
-    assert set(payload["theory_pct"]) == {"heave", "pitch"}
-    assert len(payload["theory_pct"]["heave"]) == len(payload["horizons_s"])
-    assert payload["model"]["states"] == 15 and payload["model"]["dt"] == 0.1
-    fit = payload["model"]["sea_filter_fit"]  # the papers' filter matches Hs and the peak
-    assert abs(fit["hs_error"]) < 0.005 and abs(fit["peak_error"]) < 0.01
-    assert fit["hs_target"] == pytest.approx(3.048, rel=1e-6)
-
-
-def test_cli_writes_plot_table_and_json(tmp_path, capsys):
-    out = tmp_path / "pred"
-    assert main(["predictability", "--group", "sway-roll-yaw", "--measure", "sway,roll,yaw", "--records", "2",
-                 "--duration", "20", "--noise-sweep", "1,7", "--out", str(out)]) == 0
-    assert (out / "predictability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    payload = json.loads((out / "predictability.json").read_text())
-    assert set(payload["theory_pct"]) == {"sway", "roll", "yaw"}
-    assert [row["noise"] for row in payload["noise_sweep"]] == [1.0, 7.0]
-    assert "| T (s) |" in capsys.readouterr().out
-
-
-@pytest.mark.parametrize("argv, fragment", [
-    (["predictability", "--group", "surge"], "--group"),
-    (["predictability", "--hs", "-1"], "--hs"),
-    (["predictability", "--measure", "roll"], "measure"),
-    (["predictability", "--records", "0"], "--records"),
-    (["predictability", "--speed", "40"], "speed"),
-    (["export-model", "--out", "model.txt"], "--out"),
-    (["no-such-command"], "invalid choice"),
-])
-def test_cli_bad_arguments_exit_2_with_one_line(argv, fragment, capsys):
-    assert main(argv) == 2
-    captured = capsys.readouterr()
-    assert captured.out == ""
-    lines = captured.err.strip().splitlines()
-    assert len(lines) == 1 and fragment in lines[0]
-
-
-def test_console_script_reports_without_traceback():
-    proc = subprocess.run([sys.executable, "-m", "agents.cli", "predictability", "--peak-period", "abc"],
-                          capture_output=True, text=True)
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr and "--peak-period" in proc.stderr
-
-
-def test_every_subcommand_has_help(capsys):
-    from agents.cli.main import SUBCOMMANDS
-
-    for name in SUBCOMMANDS:
-        with pytest.raises(SystemExit) as stop:
-            main([name, "--help"])
-        assert stop.value.code == 0
-        assert "usage" in capsys.readouterr().out
-
-
-def test_export_model_round_trip(tmp_path):
-    path = tmp_path / "hp.npz"
-    assert main(["export-model", "--group", "heave-pitch", "--measure", "heave,pitch", "--out", str(path)]) == 0
-    data = np.load(path)
-    A, B, C = data["A"], data["B"], data["C"]
-    names = list(data["output_names"])
-    assert {"wave_elevation", "heave", "pitch"} <= set(names)
-    assert A.shape == (15, 15) and B.shape == (15, 1) and C.shape[1] == 15
-    assert data["H"].shape == (2, 15) and data["R"].shape == (2, 2) and float(data["dt"]) == 0.1
-    # Anyone's own check: the wave elevation's stationary variance from (A, B, C) is Hs^2 / 16.
-    from scipy.linalg import solve_continuous_lyapunov
-
-    P = solve_continuous_lyapunov(A, -B @ B.T)
-    row = C[names.index("wave_elevation")]
-    assert 4 * np.sqrt(row @ P @ row) == pytest.approx(float(data["hs"]), rel=1e-3)

@@ -1,16 +1,15 @@
 """Semi-submersible and ship-rig relative motion: long-wave limits, cancellation frequencies,
-stability, deck-point / relative-output consistency, the predictability CLI, bad inputs."""
+stability, deck-point / relative-output consistency, bad inputs (the predictability CLI on these
+groups: tests/test_cli.py)."""
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 import pytest
 import scipy.special
 
-from agents.cli import main
 from ship_env.sea import SeaState
 from ship_env.sea.encounter import G
 from ship_env.vessels.hydrodynamics import HEAVE, PITCH
@@ -155,19 +154,6 @@ def test_delay_allpass_accuracy_in_band():
     assert fit.rms_phase_error < 0.1  # rad, spectrum-weighted
     lin = fit.model()
     np.testing.assert_allclose(lin.frequency_response(w)[:, 0, 0], fit.response(w), atol=1e-9)
-
-
-@pytest.mark.parametrize("group, motions", [("semisub", ["heave", "pitch"]),
-                                            ("relative", ["relative_z", "ship_spot_z", "rig_hook_z"])])
-def test_predictability_cli_groups(group, motions, capsys):
-    code = main(["predictability", "--group", group, "--json", "--records", "2", "--duration", "30",
-                 "--horizon", "4"])
-    assert code == 0
-    payload = json.loads(capsys.readouterr().out)
-    for key in ("group", "measure", "horizons_s", "theory_pct", "monte_carlo_pct", "model", "theory_curve"):
-        assert key in payload
-    assert payload["group"] == group and sorted(payload["theory_pct"]) == sorted(motions)
-    assert payload["model"]["speed"] == 0.0
 
 
 @pytest.mark.parametrize("call, fragment", [

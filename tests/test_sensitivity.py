@@ -1,16 +1,14 @@
-"""Sensitivity study (ship_env.studies.sensitivity, ``ship-env sensitivity``): payload, theory, Monte Carlo, CLI."""
+"""Sensitivity study (ship_env.studies.sensitivity): payload, theory, Monte Carlo
+(``ship-env sensitivity``: tests/test_cli.py)."""
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from agents.cli import main
 from ship_env.motion import bank
 from ship_env.studies import sensitivity as study
 from ship_env.vessels import catalog
@@ -19,14 +17,12 @@ from ship_env.sea import SeaState
 
 @pytest.fixture(scope="module")
 def payload() -> dict:
-    """The default study, through the CLI's --json (one run shared by the module's tests)."""
-    buffer = io.StringIO()
-    with contextlib.redirect_stdout(buffer):
-        assert main(["sensitivity", "--json"]) == 0
-    return json.loads(buffer.getvalue())
+    """The default study's payload as ``ship-env sensitivity --json`` prints it (one run
+    shared by the module's tests; tests/test_cli.py checks the command prints this)."""
+    return json.loads(json.dumps(study.sensitivity().to_json()))
 
 
-def test_cli_json_keys(payload) -> None:
+def test_payload_keys(payload) -> None:
     out = payload
     assert out["horizons_s"] == [2.0, 5.0, 10.0]
     assert {c["parameter"] for c in out["cases"]} == {"modal_frequency", "hs", "heading", "spectrum"}
@@ -126,30 +122,7 @@ def test_bad_arguments_name_the_parameter(kwargs, word) -> None:
         study.sensitivity(**kwargs)
 
 
-@pytest.mark.parametrize("argv", [
-    ["sensitivity", "--measure", "full-state"],
-    ["sensitivity", "--measure", "foo"],
-    ["sensitivity", "--noise", "0"],
-    ["sensitivity", "--group", "surge"],
-    ["sensitivity", "--records", "4"],
-    ["sensitivity", "--hs", "-1"],
-])
-def test_cli_bad_arguments_exit_2_with_one_line(argv, capsys) -> None:
-    assert main(argv) == 2
-    captured = capsys.readouterr()
-    assert captured.out == ""
-    assert len(captured.err.strip().splitlines()) == 1
-
-
 def test_plots(payload) -> None:
     for parameter in study.PARAMETERS:
         assert study.plot(payload, parameter).axes
     assert "modal_frequency" in study.markdown_table(payload)
-
-
-@pytest.mark.slow
-def test_cli_writes_plots(tmp_path, capsys) -> None:
-    assert main(["sensitivity", "--out", str(tmp_path)]) == 0
-    for parameter in study.PARAMETERS:
-        assert (tmp_path / f"sensitivity_{parameter}.png").stat().st_size > 1000
-    assert "modal_frequency" in (tmp_path / "sensitivity.md").read_text()
