@@ -14,12 +14,13 @@ import json
 import math
 import sys
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, Callable, Iterator
 
 __all__ = [
-    "DEFAULT_SEA_STATE", "add_env_argument", "add_json_argument", "add_sea_arguments", "check_noise", "emit_json",
-    "finite_float", "number_list", "parse_channels", "positive_float", "positive_int", "progress_bar",
-    "sea_from_args", "sea_kwargs",
+    "DEFAULT_SEA_STATE", "add_env_argument", "add_json_argument", "add_out_argument", "add_sea_arguments",
+    "check_noise", "emit_json", "finite_float", "number_list", "parse_channels", "positive_float", "positive_int",
+    "progress_bar", "sea_from_args", "sea_kwargs",
 ]
 
 #: The sea when no sea option is given: sea state 5, the papers' case.
@@ -106,6 +107,15 @@ def add_json_argument(parser: argparse.ArgumentParser,
                       help: str = "print one JSON object on stdout and nothing else") -> None:  # noqa: A002
     """--json: the one JSON object on stdout that every number-producing subcommand offers."""
     parser.add_argument("--json", action="store_true", help=help)
+
+
+def add_out_argument(parser: argparse.ArgumentParser, files: str, default: str = "") -> None:
+    """--out DIR: the directory a subcommand writes ``files`` to (None if not given).
+
+    ``default`` is said after the help line, e.g. " (default results/NAME)", when the
+    subcommand writes somewhere without --out.
+    """
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR", help=f"write {files} here{default}")
 
 
 def add_env_argument(parser: argparse.ArgumentParser, from_model: bool = False) -> None:

@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from agents.cli.args import (
-    DEFAULT_SEA_STATE, add_env_argument, add_json_argument, add_sea_arguments, emit_json, number_list, positive_int,
-    progress_bar,
+    DEFAULT_SEA_STATE, add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, emit_json,
+    number_list, positive_int, progress_bar,
 )
 
 HELP = "success rate of predictive vs non-predictive timing over a grid of seas"
@@ -73,8 +73,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="episode e is reset with seed SEED + e (default 0)")
     parser.add_argument("--slots", type=positive_int("--slots"), default=100,
                         help="parallel envs per agent in the vector env (default 100)")
-    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
-                        help="write results.csv, summary.md, summary.json and plots here (default results/benchmark-ENV)")
+    add_out_argument(parser, "results.csv, summary.md, summary.json and plots", " (default results/benchmark-ENV)")
     parser.add_argument("--no-plots", action="store_true", help="skip the plots")
     parser.add_argument("--quick", action="store_true",
                         help="sea states 4-7, 200 episodes per agent and sea (about a minute per env on 2 cores)")

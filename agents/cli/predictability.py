@@ -12,11 +12,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from agents.cli.args import (
-    add_json_argument, add_sea_arguments, check_noise, emit_json, parse_channels, positive_float, positive_int,
-    progress_bar, sea_from_args,
+    add_json_argument, add_out_argument, add_sea_arguments, check_noise, emit_json, parse_channels, positive_float,
+    positive_int, progress_bar, sea_from_args,
 )
 from agents.files import save_figure_atomic, write_atomic
 
@@ -50,8 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="length of each Monte Carlo record, s (default 600)")
     parser.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     add_sea_arguments(parser)
-    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
-                        help="write predictability.png, .json and .md here")
+    add_out_argument(parser, "predictability.png, .json and .md")
     add_json_argument(parser)
 
 

@@ -18,11 +18,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from agents.cli.args import (
-    add_json_argument, add_sea_arguments, emit_json, parse_channels, positive_float, positive_int, progress_bar,
-    sea_from_args,
+    add_json_argument, add_out_argument, add_sea_arguments, emit_json, parse_channels, positive_float, positive_int,
+    progress_bar, sea_from_args,
 )
 from agents.files import save_figure_atomic, write_atomic
 
@@ -53,8 +52,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="--adaptive: number of records (default 8)")
     parser.add_argument("--seed", type=int, default=0, help="--adaptive: seed (default 0)")
     add_sea_arguments(parser)
-    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
-                        help="write sensitivity_*.png, .json and .md (or adaptive_*.png ... with --adaptive) here")
+    add_out_argument(parser, "sensitivity_*.png, .json and .md (or adaptive_*.png ... with --adaptive)")
     add_json_argument(parser)
 
 
