@@ -37,10 +37,8 @@ import numpy as np
 
 from agents.files import save_figure_atomic, write_atomic
 from agents.rules import RULE_AGENTS, RuleAgent, TaskSpec, make_rule_agent, parse_agent_spec
-from agents.training import PREDICTORS as TRAINED_PREDICTORS
-from agents.training import load_model
-from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED
-from ship_env.motion import PREDICTORS as ENV_PREDICTORS
+from agents.training import PREDICTORS as TRAINED_PREDICTORS, load_model
+from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED, PREDICTORS as ENV_PREDICTORS
 
 DEFAULT_AGENTS = ("immediate", "non-predictive", "predictive", "oracle")
 #: The views, each named after the env predictor whose observation it reproduces: what a

@@ -30,6 +30,7 @@ HELP = "rms prediction error vs errors in the design sea (modal frequency, Hs, h
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ship-env sensitivity``."""
+    from ship_env.studies.sensitivity import SWELL_HS, SWELL_PEAK_PERIOD
     from ship_env.vessels.catalog import GROUPS
 
     # The papers' studies are of the ship: its two motion groups, not the rig's or the pair's.
@@ -41,9 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--noise", type=positive_float("--noise"), default=1.0, metavar="SCALE",
                         help="measurement-noise scale relative to the default sensor levels (default 1)")
     parser.add_argument("--swell-hs", type=positive_float("--swell-hs"), default=None, metavar="M",
-                        help="swell Hs of the double-peaked true sea, m (default 2.0)")
+                        help=f"swell Hs of the double-peaked true sea, m (default {SWELL_HS})")
     parser.add_argument("--swell-peak-period", type=positive_float("--swell-peak-period"), default=None,
-                        metavar="S", help="swell peak period, s (default 14)")
+                        metavar="S", help=f"swell peak period, s (default {SWELL_PEAK_PERIOD:g})")
     parser.add_argument("--adaptive", action="store_true",
                         help="run the on-line modal-frequency estimation / adaptive predictor study instead")
     parser.add_argument("--duration", type=positive_float("--duration"), default=None, metavar="S",
