@@ -13,7 +13,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import ship_env  # noqa: F401  registers the ids
-from ship_env.envs.base import ContactLimits, contact_crossing, judge_contact
+from ship_env.envs.contact import ContactLimits, contact_crossing, judge_contact
 from ship_env.envs.crane import api_2c_hoisting_speed
 from ship_env.envs.landing import TOUCHDOWN_VELOCITY_LIMIT
 from ship_env.envs.sb3 import SB3VecEnv, make_sb3_vec_env
@@ -568,7 +568,7 @@ def test_sb3_adapter_reports_timeouts_as_failures(env_id: str) -> None:
 
 
 def test_single_env_timeout_wrapper() -> None:
-    from ship_env.envs.base import TimeoutInfo
+    from ship_env.envs.gym import TimeoutInfo
 
     env = TimeoutInfo(gym.make("ShipLanding-v0", **TIMEOUT))
     env.reset(seed=0)
@@ -627,10 +627,7 @@ def test_batched_observation_equals_one_env_packing(env_id: str, kwargs: dict) -
     obs, _ = envs.reset(seed=11)
     envs.action_space.seed(11)
     for step in range(650):
-        m = task.motion
-        values = dict(task._task_values(), measured=m.measured_now)
-        if task._forecasts:
-            values.update(forecast_mean=m.forecast_mean, forecast_std=m.forecast_std)
+        values = task.observation_values()
         for i in range(task.n):
             row = layout.pack({k: np.asarray(v)[i:i + 1] for k, v in values.items()}, 1)
             np.testing.assert_array_equal(obs[i], row[0])

@@ -8,15 +8,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ship_env.envs.base import (
-    DEFAULT_SPEED, OBS_CLIP, VZ_SCALE, ContactVerdict, DescentTask, ObsEntry, TaskConfig, TaskEnv,
-    TaskVectorEnv, check_choice, check_point, contact_crossing, contact_values, scalar_entry,
-)
-from ship_env.motion import HOOKS, MotionConfig
-from ship_env.sea.spectra import check_range
+from ship_env.checks import check_choice, check_point, check_range
+from ship_env.envs.config import ARGUMENTS_HEADER, POINT_HALF_BEAM, POINT_HALF_LENGTH, TASK_ARGUMENT_ROWS, TaskConfig
+from ship_env.envs.contact import ContactVerdict, contact_crossing, contact_info, contact_state, judge_recontact
+from ship_env.envs.gym import ENV_ARGUMENT_ROWS, VECTOR_ARGUMENT_ROWS, TaskEnv, TaskVectorEnv
+from ship_env.envs.observation import OBS_CLIP, VZ_SCALE, ObsEntry, scalar_entry
+from ship_env.envs.task import DescentTask
+from ship_env.motion import DEFAULT_SPEED, HOOKS, MotionConfig
+from ship_env.vessels.particulars import FT
 from ship_env.vessels.relative import DEFAULT_HOOK
-
-FT = 0.3048  # m
 
 #: Where the load sits on the ship, m from the CG (x forward, y to port): the starboard
 #: side of the DD-963's flight deck aft (the ship's clear deck area), 6 m off the
@@ -37,13 +37,23 @@ SET_DOWN_VELOCITY_LIMIT = 1.0
 
 
 def api_2c_hoisting_speed(hs: np.ndarray | float) -> np.ndarray:
-    """Minimum steady hoisting velocity for off-board lifts, m/s, from Hs in m.
+    """Minimum steady hoisting velocity for off-board lifts.
 
     API Spec 2C, 6th ed. (2004), 5.4.5.2: with Hs in ft, V = 0.033 + 0.098 Hs (ft/s) for
     Hs <= 6 ft and V = 0.067 (Hs + 3.3) for Hs > 6 ft: "fast enough to avoid re-contact
     after the load is lifted" from a supply boat's deck. (Read as quoted by C. Kunte,
     "Offshore crane", ckunte.net 2016; the two branches meet at 6 ft within 0.002 ft/s.)
     For the papers' sea (Hs = 10 ft) it gives 0.891 ft/s = 0.27 m/s.
+
+    Parameters
+    ----------
+    hs
+        Significant wave height, m.
+
+    Returns
+    -------
+    numpy.ndarray
+        The hoisting speed, m/s, shaped as ``hs``.
     """
     hs_ft = np.asarray(hs, dtype=float) / FT
     v_ft = np.where(hs_ft <= 6.0, 0.033 + 0.098 * hs_ft, 0.067 * (hs_ft + 3.3))
@@ -83,7 +93,7 @@ class CraneConfig(TaskConfig):
         super().__post_init__()
         if self.point is None:
             set_(self, "point", SEMISUB_CARGO_POINT if semisub else CARGO_POINT)
-        set_(self, "point", check_point("point", self.point))
+        set_(self, "point", check_point("point", self.point, POINT_HALF_LENGTH, POINT_HALF_BEAM))
         check_choice("operation", self.operation, OPERATIONS)
         if semisub:
             if self.speed not in (0.0, (0.0, 0.0)):
@@ -210,25 +220,14 @@ class CraneTask(DescentTask):
         ended = hit | cleared
         if not ended.any():
             return ended, hit, self.quiet, {}
-        closing, values, deck = contact_values(prev_true, true_now, prev_velocity, self.velocity, frac, hit)
+        closing, deck = contact_state(prev_true, true_now, prev_velocity, self.velocity, frac)
         # A clean lift reports the deck at lift-off (closing < 0: the load moved away).
-        at_liftoff = cleared[:, None]
-        deck = np.where(at_liftoff, self.liftoff, deck)
+        deck = np.where(cleared[:, None], self.liftoff, deck)
         closing = np.where(cleared, self.liftoff[:, 1] - self.hoist, closing)
-        values = {
-            "relative_velocity": np.where(ended, closing, np.nan),
-            "deck_velocity": np.where(ended, deck[:, 1], np.nan),
-            "deck_roll_deg": np.where(ended, np.degrees(deck[:, 2]), np.nan),
-            "deck_pitch_deg": np.where(ended, np.degrees(deck[:, 3]), np.nan),
-        }
-        # Any re-contact fails the lift; its penalty grows with the impact speed, measured
-        # in multiples of the set-down limit.
-        excess = np.where(hit, np.maximum(closing, 0.0) / self.limits.max_relative_velocity, 0.0)
-        verdict = ContactVerdict(safe=~hit, excess=excess, reason=np.where(hit, "re_contact", ""))
-        return ended, hit, verdict, values
+        return ended, hit, judge_recontact(closing, hit, self.limits), contact_info(closing, deck, ended)
 
 
-_DOC = """
+_DOC = f"""
     ## Description
 
     A crane on a fixed platform (or a semi-submersible) moves cargo to or from the deck of
@@ -315,20 +314,48 @@ _DOC = """
 
     ## Arguments
 
-    The sea and prediction keywords of ShipLanding-v0 (`hs`, `peak_period`, `heading`,
-    `speed` as numbers or (low, high) ranges, `sea_state`, `spectrum`, `predictor`,
-    `horizons`, `filter_design`, `nominal_sea`, `truth`, `measured`, `noise_scale`,
-    `dt`, `time_cost`, `success_reward`, `failure_penalty`, `excess_penalty`; `predictor`
-    "adaptive" as there, with hook="fixed"), and:
-    `point` ((x, y) m; default (-50, -6), with hook="semisub" (-50, 6)), `operation`
-    ("lift" or "set_down"), `hook` ("fixed" or "semisub"), `hook_point` ((x, y) m from the
-    rig's CG, rig axes, default (0, -45); semisub only), `rig_heading` (wave heading
-    relative to the rig, deg, default None = `heading`: the vessels parallel; a number
-    needs a fixed `heading`; semisub only), `speed` (default 4.72 m/s, with
-    hook="semisub" 0 and nothing else), `hoist_speed` ("api-2c" or m/s), `lift_height`
-    (5 m), `hold_height` (3 m),
-    `max_relative_velocity` (1.0 m/s), `max_roll_deg`, `max_pitch_deg` (None).
-    `render_mode`: "rgb_array" or "human".
+{ARGUMENTS_HEADER}
+{TASK_ARGUMENT_ROWS}
+    | `speed` | None (= {DEFAULT_SPEED:g}; 0 with hook="semisub") | m/s | ship speed, in [0, 12]: a number or a (low, high) range; with hook="semisub" 0 and nothing else |
+    | `point` | None (= {CARGO_POINT}; {SEMISUB_CARGO_POINT} with hook="semisub") | m | the cargo point (x forward, y to port) from the ship's CG |
+    | `operation` | "lift" | - | "lift" (off the deck) or "set_down" (onto it) |
+    | `hook` | "fixed" | - | "fixed": a crane on a fixed platform; "semisub": on the semi-submersible alongside (relative motion) |
+    | `hook_point` | {DEFAULT_HOOK} | m | semisub only: the hook (x forward, y to port) from the rig's CG, rig axes |
+    | `rig_heading` | None (= `heading`) | deg | semisub only: wave heading relative to the rig, in [0, 360); None: the vessels parallel; a number needs a fixed `heading` |
+    | `hoist_speed` | "api-2c" | m/s | hoisting (and lowering) speed: "api-2c" (API Spec 2C for the episode's Hs) or a number in (0, 10] |
+    | `lift_height` | 5.0 | m | lift: the height above the point's mean level that clears it, in (0, 40] |
+    | `hold_height` | 3.0 | m | set-down: where the load hangs before lowering, in (0, 40] |
+    | `max_relative_velocity` | {SET_DOWN_VELOCITY_LIMIT} | m/s | closing-speed limit at set-down (a project default), and the unit of a re-contact's excess, in (0, 50] |
+    | `max_roll_deg` | None | deg | set-down: deck roll limit, in (0, 90]; None = not judged |
+    | `max_pitch_deg` | None | deg | set-down: deck pitch limit, in (0, 90]; None = not judged |
+{ENV_ARGUMENT_ROWS}
+{VECTOR_ARGUMENT_ROWS}
+
+    The sea and prediction keywords are ShipLanding-v0's; `predictor="adaptive"` as
+    there, with hook="fixed".
+
+    >>> import gymnasium as gym, ship_env
+    >>> env = gym.make("CraneTransfer-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (88,)
+    >>> env.action_space
+    Discrete(2)
+    >>> env = gym.make("CraneTransfer-v0", hook="semisub", operation="set_down")
+    >>> obs, info = env.reset(seed=0)
+    >>> info["speed"], obs.shape
+    (0.0, (88,))
+
+    ## Vectorized environment
+
+    `gym.make_vec(..., vectorization_mode="vector_entry_point")` gives
+    `CraneTransferVectorEnv`: the same task over `num_envs` environments on one batched
+    state, env i seeded as SyncVectorEnv's sub-env i (seed + i).
+
+    >>> envs = gym.make_vec("CraneTransfer-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs.shape
+    (4, 88)
 
     ## Version History
 

@@ -4,17 +4,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
 import numpy as np
 
-from ship_env.envs.base import (
-    DescentTask, TaskConfig, TaskEnv, TaskVectorEnv, check_flag, check_point,
-)
-from ship_env.sea.spectra import check_range
+from ship_env.checks import check_flag, check_point, check_range
+from ship_env.envs.config import ARGUMENTS_HEADER, POINT_HALF_BEAM, POINT_HALF_LENGTH, TASK_ARGUMENT_ROWS, TaskConfig
+from ship_env.envs.gym import ENV_ARGUMENT_ROWS, VECTOR_ARGUMENT_ROWS, TaskEnv, TaskVectorEnv
+from ship_env.envs.task import DescentTask
+from ship_env.motion import DEFAULT_SPEED
 from ship_env.vessels.particulars import FLIGHT_DECK_SPOT
-
-#: Landing spot, m from the CG (x forward, y to port): the DD-963's flight-deck spot,
-#: defined (and justified) once in ship_env.vessels.particulars.
-LANDING_SPOT = FLIGHT_DECK_SPOT
 
 #: Limit relative (closing) velocity at touchdown, m/s: the landing-gear limit drop test of
 #: 14 CFR 29.725(a) (transport-category rotorcraft) uses a drop height of at least 8 in =
@@ -25,11 +23,12 @@ TOUCHDOWN_VELOCITY_LIMIT = math.sqrt(2.0 * 9.80665 * 8 * 0.0254)
 #: Helideck Limitations List; smaller vessels get +-2 deg).
 DECK_ANGLE_LIMIT_DEG = 3.0
 
+
 @dataclass(frozen=True)
 class LandingConfig(TaskConfig):
     """ShipLanding-v0 keywords (TaskConfig's plus the ones below; see ShipLandingEnv)."""
 
-    spot: tuple[float, float] = LANDING_SPOT
+    spot: tuple[float, float] = FLIGHT_DECK_SPOT
     hover_height: float = 5.0
     descent_rate: float = 1.0
     continuous: bool = False
@@ -42,7 +41,7 @@ class LandingConfig(TaskConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         set_ = object.__setattr__
-        set_(self, "spot", check_point("spot", self.spot))
+        set_(self, "spot", check_point("spot", self.spot, POINT_HALF_LENGTH, POINT_HALF_BEAM))
         set_(self, "hover_height", check_range("hover_height", self.hover_height, 0.0, 40.0, low_open=True))
         set_(self, "descent_rate", check_range("descent_rate", self.descent_rate, 0.0, 10.0, low_open=True))
         set_(self, "continuous", check_flag("continuous", self.continuous))
@@ -97,7 +96,8 @@ class LandingTask(DescentTask):
         self.velocity = np.where(active, new_v, self.velocity)
 
 
-_DOC = """
+
+_DOC = f"""
     ## Description
 
     A VTOL aircraft (helicopter or drone) holds station above the landing spot on the
@@ -108,8 +108,9 @@ _DOC = """
     observation, so an agent can time the descent into a predicted quiet period.
 
     The landing spot is on the centreline 50 m aft of the CG (`spot`, an estimate for the
-    Spruance-class flight deck; see `LANDING_SPOT`). Touchdown is judged there, not at
-    the CG: the spot moves vertically by z - x*pitch + y*roll.
+    Spruance-class flight deck; see `ship_env.vessels.particulars.FLIGHT_DECK_SPOT`).
+    Touchdown is judged there, not at the CG: the spot moves vertically by
+    z - x*pitch + y*roll.
 
     ## Action Space
 
@@ -149,7 +150,8 @@ _DOC = """
     speed between deck and aircraft <= `max_relative_velocity` (2.0 m/s, from the 8-in
     limit drop test of 14 CFR 29.725(a)) and |roll|, |pitch| of the deck <= 3 deg
     (`max_roll_deg`, `max_pitch_deg`: the CAP 437 / HCA helideck limits for vessels).
-    Contact instants are interpolated inside the step.
+    Contact instants are interpolated inside the step (the judge:
+    `ship_env.envs.contact`).
 
     ## Starting State
 
@@ -171,33 +173,57 @@ _DOC = """
     or hovering). Truncated at the waiting limit: `max_episode_steps` = 600 (60 s at
     dt = 0.1 s) as registered; a truncated episode's `info` says `success` False,
     `failure_reason` 'timeout' (vector env and SB3 adapter; the single env behind
-    `TimeLimit` needs the `ship_env.envs.base.TimeoutInfo` wrapper). `info` at touchdown: `relative_velocity` (m/s, closing,
-    + = approaching), `deck_velocity` (m/s), `deck_roll_deg`, `deck_pitch_deg`,
-    `success`, `failure_reason` ('' if safe, else e.g. 'relative_velocity+roll'),
-    `excess`; every step: `time_waited` (s), `committed`, `contact`; at reset: the sea
-    (`hs` m, `peak_period` s, `heading` deg, `speed` m/s).
+    `TimeLimit` needs the `ship_env.envs.gym.TimeoutInfo` wrapper). `info` at touchdown:
+    `relative_velocity` (m/s, closing, + = approaching), `deck_velocity` (m/s),
+    `deck_roll_deg`, `deck_pitch_deg`, `success`, `failure_reason` ('' if safe, else
+    e.g. 'relative_velocity+roll'), `excess`; every step: `time_waited` (s),
+    `committed`, `contact`; at reset: the sea (`hs` m, `peak_period` s, `heading` deg,
+    `speed` m/s).
 
     ## Arguments
 
-    Sea: `hs` (m), `peak_period` (s), `heading` (deg, 180 = head seas), `speed` (m/s):
-    each a number or a `(low, high)` range drawn uniformly per episode; or `sea_state`
-    (code 1-9) instead of hs/peak_period. Defaults: the papers' sea (code 5: Hs 3.048 m,
-    Tp 8.727 s), heading 135 deg, speed 4.72 m/s. `spectrum` ("bretschneider" or
-    "jonswap", fixed seas only).
-    Prediction: `predictor` ("kalman": the filter designed for the episode's sea;
-    "adaptive": realistic, imperfect knowledge of the sea -- a bank of filters designed
-    around `nominal_sea` (default sea state 5) over modal frequencies 0.6-1.5 times
-    its own, weighted on line by their innovation likelihoods, forecast mean and std
-    from the mixture (std updated every step), needs a fixed `heading` and `speed` and
-    `truth="state-space"`; "none"; "oracle"), `horizons` (s, multiples of
-    `dt`), `filter_design` ("true": designed for the episode's sea; "nominal": for
-    `nominal_sea`, a SeaState or code; kalman only), `truth` ("state-space" or "spectral"),
-    `measured` (channels, default heave, pitch, roll), `noise_scale`, `dt` (0.1 s).
-    Task: `spot` ((x, y) m), `hover_height` (5 m), `descent_rate` (1 m/s), `continuous`,
-    `max_vertical_speed` (3 m/s), `response_time` (0.5 s), `max_relative_velocity`
-    (2.0 m/s), `max_roll_deg` (3), `max_pitch_deg` (3; None = not judged).
-    Rewards: `time_cost` (0.02 per s), `success_reward` (1), `failure_penalty` (1),
-    `excess_penalty` (1). `render_mode`: "rgb_array" or "human".
+{ARGUMENTS_HEADER}
+{TASK_ARGUMENT_ROWS}
+    | `speed` | {DEFAULT_SPEED:g} | m/s | ship speed, in [0, 12] (the papers' 15.5 ft/s): a number or a (low, high) range |
+    | `spot` | {FLIGHT_DECK_SPOT} | m | the landing spot (x forward, y to port) from the CG |
+    | `hover_height` | 5.0 | m | where the aircraft holds, above the spot's mean level, in (0, 40] |
+    | `descent_rate` | 1.0 | m/s | descent speed once committed, in (0, 10] |
+    | `continuous` | False | - | True: a vertical-speed command in [-1, 1] instead of hold / commit |
+    | `max_vertical_speed` | 3.0 | m/s | continuous: the command's full scale, in (0, 10] |
+    | `response_time` | 0.5 | s | continuous: the first-order lag of the vertical speed, in [0, 10] |
+    | `max_relative_velocity` | {TOUCHDOWN_VELOCITY_LIMIT:.4g} | m/s | closing-speed limit at touchdown (14 CFR 29.725(a)), in (0, 50] |
+    | `max_roll_deg` | {DECK_ANGLE_LIMIT_DEG:g} | deg | deck roll limit at touchdown (CAP 437), in (0, 90]; None = not judged |
+    | `max_pitch_deg` | {DECK_ANGLE_LIMIT_DEG:g} | deg | deck pitch limit at touchdown, in (0, 90]; None = not judged |
+{ENV_ARGUMENT_ROWS}
+{VECTOR_ARGUMENT_ROWS}
+
+    `predictor="adaptive"` stands for realistic, imperfect knowledge of the sea: a bank
+    of filters designed around `nominal_sea` (default sea state 5) over modal
+    frequencies 0.6-1.5 times its own, weighted on line by their innovation
+    likelihoods; forecast mean and std come from the mixture (the std updated every
+    step). It needs a fixed `heading` and `speed` and `truth="state-space"`.
+
+    >>> import gymnasium as gym, ship_env
+    >>> env = gym.make("ShipLanding-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (87,)
+    >>> env.action_space
+    Discrete(2)
+    >>> obs, reward, terminated, truncated, info = env.step(0)
+    >>> round(reward, 6), terminated, info["time_waited"]
+    (-0.002, False, 0.1)
+
+    ## Vectorized environment
+
+    `gym.make_vec(..., vectorization_mode="vector_entry_point")` gives
+    `ShipLandingVectorEnv`: the same task over `num_envs` environments on one batched
+    state, env i seeded as SyncVectorEnv's sub-env i (seed + i).
+
+    >>> envs = gym.make_vec("ShipLanding-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs.shape
+    (4, 87)
 
     ## Version History
 
@@ -218,4 +244,3 @@ class ShipLandingVectorEnv(TaskVectorEnv):
                "`autoreset_mode` (AutoresetMode.NEXT_STEP default, SAME_STEP, DISABLED).\n" + _DOC)
     task_class = LandingTask
     config_class = LandingConfig
-

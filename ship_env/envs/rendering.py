@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 from ship_env.vessels import DD963
 
 if TYPE_CHECKING:
-    from ship_env.envs.base import BatchedTask
+    from ship_env.envs.task import BatchedTask
 
 #: Backends that cannot show a window (matplotlib's non-interactive ones).
 _NON_INTERACTIVE = {"agg", "pdf", "ps", "svg", "cairo", "template", "pgf", "module://matplotlib_inline.backend_inline"}

@@ -1,0 +1,261 @@
+"""The keywords every task takes: :class:`TaskConfig`, validated once, at construction.
+
+The sea, prediction and reward keywords shared by ShipLanding-v0 and CraneTransfer-v0
+(each env's config subclasses :class:`TaskConfig` with its own task keywords), the
+horizon check (:func:`check_horizons`) and the defaults that belong to the envs
+(:data:`DEFAULT_SEA_STATE`, :data:`MAX_HORIZON`, :data:`POINT_HALF_LENGTH`,
+:data:`POINT_HALF_BEAM`). The motion layer's choices and defaults (``PREDICTORS``,
+``DEFAULT_HORIZONS``, ``DEFAULT_SPEED``, ...) come from :mod:`ship_env.motion`, the
+sea's valid ranges from :mod:`ship_env.sea.state`, the ship's speeds from
+:mod:`ship_env.vessels.dd963`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from ship_env.checks import check_choice, check_fixed_or_range, check_range
+from ship_env.envs.contact import ContactLimits
+from ship_env.envs.observation import CHANNEL_SCALES
+from ship_env.motion import MotionConfig, SeaRange
+from ship_env.motion.config import (
+    DEFAULT_HEADING, DEFAULT_HORIZONS, DEFAULT_SPEED, FILTER_DESIGNS, HEADING_RANGE, PREDICTORS, TRUTHS,
+)
+from ship_env.sea import SeaState
+from ship_env.sea.spectra import SHAPES
+from ship_env.sea.state import HS_RANGE, PEAK_PERIOD_RANGE
+from ship_env.vessels.dd963 import SPEED_RANGE
+
+__all__ = ["ARGUMENTS_HEADER", "DEFAULT_SEA_STATE", "MAX_HORIZON", "POINT_HALF_BEAM", "POINT_HALF_LENGTH",
+           "TASK_ARGUMENT_ROWS", "TaskConfig", "check_horizons"]
+
+#: The papers' sea: sea state 5 (Hs 10 ft, modal frequency 0.72 rad/s).
+DEFAULT_SEA_STATE = 5
+#: Longest forecast horizon accepted, s: far beyond any useful forecast, only guards against typos.
+MAX_HORIZON = 60.0
+#: Bounds of a task point's |x| and |y| from the CG, m: they only catch typos.
+POINT_HALF_LENGTH = 100.0
+POINT_HALF_BEAM = 30.0
+
+#: The head of the env docstrings' Arguments table (indented as the docstrings are).
+ARGUMENTS_HEADER = """\
+    | keyword | default | unit | meaning |
+    |---------|---------|------|---------|"""
+#: Its rows for TaskConfig's sea, prediction and reward keywords, the same in every env
+#: (``speed`` and the contact limits have per-env defaults: each env writes those rows).
+TASK_ARGUMENT_ROWS = """\
+    | `sea_state` | None (= 5) | - | sea-state code 1-9 instead of `hs` and `peak_period`; the default, code 5, is the papers' sea (Hs 3.048 m, Tp 8.727 s) |
+    | `hs` | 3.048 | m | significant wave height, in (0, 20]: a number, or a (low, high) range drawn uniformly per episode |
+    | `peak_period` | 8.727 | s | spectral peak period, in [2, 25]: a number or a (low, high) range |
+    | `heading` | 135 | deg | wave heading relative to the ship, in [0, 360) (180 = head seas, 90 = beam seas from starboard): a number or a (low, high) range |
+    | `spectrum` | "bretschneider" | - | or "jonswap" (fixed seas only) |
+    | `predictor` | "kalman" | - | "kalman": the filter designed for the episode's sea; "adaptive": a bank of filters around `nominal_sea` (below); "oracle": the true future; "none": no forecast blocks |
+    | `horizons` | (0.5, 1, 2, 3, 4, 5, 6, 7, 8, 10) | s | forecast horizons: strictly increasing, whole multiples of `dt`, at most 60 s |
+    | `filter_design` | "true" | - | "true": the filter is designed for the episode's sea; "nominal": for `nominal_sea` (kalman only) |
+    | `nominal_sea` | None (= sea state 5) | - | the design sea of "nominal" and "adaptive": a SeaState or a code 1-9 |
+    | `truth` | "state-space" | - | the simulated truth: "state-space" (the model) or "spectral" (random-phase components of the true spectrum) |
+    | `measured` | ("heave", "pitch", "roll") | - | measured channels at the CG; also "heave_velocity", "sway", "sway_velocity", "pitch_rate", "roll_rate", "yaw", "yaw_rate" |
+    | `noise_scale` | 1.0 | - | factor on the sensor noise standard deviations, in [0, 100] (0 = perfect sensors) |
+    | `dt` | 0.1 | s | time step, in (0, 1] |
+    | `time_cost` | 0.02 | 1/s | reward lost per second of waiting |
+    | `success_reward` | 1.0 | - | reward at a safe end |
+    | `failure_penalty` | 1.0 | - | penalty at a failed end |
+    | `excess_penalty` | 1.0 | - | further penalty per unit of `excess` |"""
+
+
+def check_horizons(value: Any, dt: float) -> tuple[float, ...]:
+    """Forecast horizons, s: positive, strictly increasing, whole multiples of dt (the truth's step).
+
+    Parameters
+    ----------
+    value
+        A sequence of horizons, s, each in (0, :data:`MAX_HORIZON`].
+    dt
+        The step, s.
+
+    Returns
+    -------
+    tuple of float
+        The horizons.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a sequence of numbers.
+    ValueError
+        If it is empty, a horizon is out of range or not a multiple of dt, or they do
+        not increase.
+    """
+    try:
+        hz = tuple(float(h) for h in value)
+    except TypeError:
+        raise TypeError(f"horizons must be a sequence of seconds, got {value!r}") from None
+    if not hz:
+        raise ValueError("horizons must not be empty")
+    for h in hz:
+        if not (np.isfinite(h) and 0.0 < h <= MAX_HORIZON):
+            raise ValueError(f"horizons = {value!r}: each horizon must lie in (0, {MAX_HORIZON}] s, got {h}")
+        if abs(h / dt - round(h / dt)) > 1e-6:
+            raise ValueError(f"horizons = {value!r}: {h} s is not a whole multiple of dt = {dt} s")
+    if any(b <= a for a, b in zip(hz, hz[1:])):
+        raise ValueError(f"horizons = {value!r} must be strictly increasing")
+    return hz
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Keywords every task takes, validated and normalised at construction.
+
+    See the env docstrings (their Arguments tables) for meanings, units and defaults.
+    ``hs``, ``peak_period``, ``heading`` and ``speed`` are each a number (fixed) or a
+    ``(low, high)`` pair (drawn uniformly per episode); ``sea_state`` replaces hs and
+    peak_period. The contact limits are redeclared by each task with its own defaults
+    and sources.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming the keyword, the value received and what is valid.
+    """
+
+    hs: float | tuple[float, float] | None = None
+    peak_period: float | tuple[float, float] | None = None
+    sea_state: int | None = None
+    heading: float | tuple[float, float] = DEFAULT_HEADING
+    speed: float | tuple[float, float] = DEFAULT_SPEED
+    spectrum: str = "bretschneider"
+    predictor: str = "kalman"
+    horizons: tuple[float, ...] = DEFAULT_HORIZONS
+    filter_design: str = "true"
+    nominal_sea: SeaState | int | None = None
+    truth: str = "state-space"
+    measured: tuple[str, ...] = ("heave", "pitch", "roll")
+    noise_scale: float = 1.0
+    dt: float = 0.1
+    time_cost: float = 0.02
+    success_reward: float = 1.0
+    failure_penalty: float = 1.0
+    excess_penalty: float = 1.0
+    max_relative_velocity: float = 1.0
+    max_roll_deg: float | None = None
+    max_pitch_deg: float | None = None
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__  # frozen: normalise every field once, here
+        if self.sea_state is not None and (self.hs is not None or self.peak_period is not None):
+            raise ValueError(
+                f"give either sea_state (got {self.sea_state!r}) or hs/peak_period "
+                f"(got hs={self.hs!r}, peak_period={self.peak_period!r}), not both"
+            )
+        code = DEFAULT_SEA_STATE if self.sea_state is None else self.sea_state
+        preset = SeaState.from_code(code)  # raises ValueError naming the code
+        if preset.is_calm:
+            raise ValueError(f"sea_state = {code!r} is a calm sea: nothing to forecast; use a code of 1..9")
+        hs = preset.hs if self.hs is None else self.hs
+        tp = preset.peak_period if self.peak_period is None else self.peak_period
+        set_(self, "hs", check_fixed_or_range("hs", hs, *HS_RANGE, low_open=True))
+        set_(self, "peak_period", check_fixed_or_range("peak_period", tp, *PEAK_PERIOD_RANGE))
+        set_(self, "heading", check_fixed_or_range("heading", self.heading, *HEADING_RANGE))
+        if not isinstance(self.heading, tuple) and self.heading >= HEADING_RANGE[1]:
+            raise ValueError(f"heading = {self.heading!r} deg is outside [0, 360)")
+        set_(self, "speed", check_fixed_or_range("speed", self.speed, *SPEED_RANGE))
+        check_choice("spectrum", self.spectrum, SHAPES)
+        if self.spectrum != "bretschneider" and self.random_sea:
+            raise ValueError(f"spectrum = {self.spectrum!r} needs a fixed sea: random seas (ranges of hs, "
+                             "peak_period, heading or speed) are Bretschneider")
+        check_choice("predictor", self.predictor, PREDICTORS)
+        check_choice("filter_design", self.filter_design, FILTER_DESIGNS)
+        check_choice("truth", self.truth, TRUTHS)
+        set_(self, "dt", check_range("dt", self.dt, 0.0, 1.0, low_open=True))
+        set_(self, "horizons", check_horizons(self.horizons, self.dt))
+        if isinstance(self.nominal_sea, (int, np.integer)) and not isinstance(self.nominal_sea, bool):
+            set_(self, "nominal_sea", SeaState.from_code(int(self.nominal_sea)))
+        elif self.nominal_sea is not None and not isinstance(self.nominal_sea, SeaState):
+            raise TypeError(f"nominal_sea must be a SeaState, a sea-state code 1..9 or None, got {self.nominal_sea!r}")
+        if isinstance(self.measured, str) or not all(isinstance(c, str) for c in self.measured):
+            raise TypeError(f"measured must be a sequence of channel names, got {self.measured!r}")
+        set_(self, "measured", tuple(self.measured))
+        for ch in self.measured:
+            check_choice("measured channel", ch, tuple(CHANNEL_SCALES))
+        if not self.measured:
+            raise ValueError("measured must name at least one channel (the filter needs a measurement)")
+        set_(self, "noise_scale", check_range("noise_scale", self.noise_scale, 0.0, 100.0))
+        for name in ("time_cost", "success_reward", "failure_penalty", "excess_penalty"):
+            set_(self, name, check_range(name, getattr(self, name), 0.0, 1e6))
+        self.limits()  # validates the limits, naming their keywords
+
+    def limits(self) -> ContactLimits:
+        """The contact limits (angles converted from the ``*_deg`` keywords to rad)."""
+        return ContactLimits.from_user(self.max_relative_velocity, self.max_roll_deg, self.max_pitch_deg)
+
+    @property
+    def random_sea(self) -> bool:
+        """True when any of hs, peak_period, heading, speed is a (low, high) range."""
+        return any(isinstance(getattr(self, k), tuple) for k in ("hs", "peak_period", "heading", "speed"))
+
+    def motion_config(self, point: tuple[float, float]) -> MotionConfig:
+        """The DeckMotion configuration for this task's point.
+
+        Parameters
+        ----------
+        point
+            (x forward, y to port) from the CG, m.
+
+        Returns
+        -------
+        MotionConfig
+            A random sea (``sea_range``) when any sea keyword is a range, else the fixed sea.
+        """
+        if self.random_sea:
+            as_range = lambda v: v if isinstance(v, tuple) else (v, v)  # noqa: E731  fixed = degenerate range
+            sea_range = SeaRange(hs=as_range(self.hs), peak_period=as_range(self.peak_period),
+                                 heading=as_range(self.heading), speed=as_range(self.speed))
+            sea = None
+            heading = float(np.mean(sea_range.heading))
+            speed = float(np.mean(sea_range.speed))
+        else:
+            sea_range = None
+            sea = SeaState(hs=self.hs, peak_period=self.peak_period, shape=self.spectrum)
+            heading, speed = self.heading, self.speed
+        return MotionConfig(
+            sea=sea, sea_range=sea_range, heading=heading, speed=speed, point=point, dt=self.dt,
+            horizons=self.horizons, predictor=self.predictor, filter_design=self.filter_design,
+            nominal_sea=self.nominal_sea, truth=self.truth, measured=self.measured,
+            noise_scale=self.noise_scale,
+        )
+
+    @classmethod
+    def keywords(cls) -> tuple[str, ...]:
+        """The keyword names this config accepts, in declaration order."""
+        return tuple(f.name for f in fields(cls))
+
+    @classmethod
+    def from_kwargs(cls, env_id: str, kwargs: Mapping[str, Any]) -> "TaskConfig":
+        """Build the config, naming the env and the valid keywords when one is unknown.
+
+        Parameters
+        ----------
+        env_id
+            The Gymnasium id, for the error message.
+        kwargs
+            The env's keywords.
+
+        Returns
+        -------
+        TaskConfig
+            An instance of ``cls``.
+
+        Raises
+        ------
+        TypeError
+            If a keyword is unknown (the message lists the valid ones).
+        """
+        valid = set(cls.keywords())
+        unknown = sorted(set(kwargs) - valid)
+        if unknown:
+            raise TypeError(f"{env_id}: unknown keyword(s) {unknown}; valid keywords: {sorted(valid)}")
+        return cls(**kwargs)
