@@ -18,7 +18,7 @@ trained models through the same code.
   an observation whose forecast blocks hold the truth (the env's ``predictor="oracle"``
   layout).
 
-How the envs judge (ship_env/envs/base.py, landing.py, crane.py): after a commitment the
+How the envs judge (ship_env/envs/contact.py, landing.py, crane.py): after a commitment the
 body moves at a constant speed (landing: ``descent_rate`` down; crane: the episode's
 hoist speed, observed). Contact is the first time the gap body - deck closes; there the
 closing speed ``deck_vz - body_vz`` must not exceed ``max_relative_velocity`` and, where
@@ -94,7 +94,7 @@ class TaskSpec:
     def without_forecasts(self) -> "TaskSpec":
         """The spec of the same env with ``predictor="none"``: the forecast blocks dropped.
 
-        The env puts the forecast blocks last (ship_env.envs.base.motion_entries), so the
+        The env puts the forecast blocks last (ship_env.envs.observation.motion_entries), so the
         other blocks keep their slices; checked here rather than assumed."""
         if not self.has_forecasts:
             return self
