@@ -220,14 +220,14 @@ def contact_crossing(gap_prev: np.ndarray, gap_now: np.ndarray) -> tuple[np.ndar
     Parameters
     ----------
     gap_prev, gap_now
-        (N,) gap before and after the step, m.
+        As :func:`contact_hit` takes them.
 
     Returns
     -------
     hit : numpy.ndarray
-        (N,) bool.
+        :func:`contact_hit`'s mask.
     fraction : numpy.ndarray
-        (N,) fraction of the step at contact (0 where not ``hit``).
+        :func:`contact_fraction`'s (N,) fraction of the step at contact.
     """
     hit = contact_hit(gap_prev, gap_now)
     return hit, contact_fraction(gap_prev, gap_now, hit)

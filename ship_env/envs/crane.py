@@ -11,7 +11,9 @@ import numpy as np
 from ship_env.checks import check_choice, check_point, check_range
 from ship_env.envs.config import ARGUMENTS_HEADER, POINT_HALF_BEAM, POINT_HALF_LENGTH, TASK_ARGUMENT_ROWS, TaskConfig
 from ship_env.envs.contact import ContactVerdict, contact_crossing, contact_info, contact_state, judge_recontact
-from ship_env.envs.gym import ENV_ARGUMENT_ROWS, VECTOR_ARGUMENT_ROWS, TaskEnv, TaskVectorEnv
+from ship_env.envs.gym import (
+    ENV_ARGUMENT_ROWS, VECTOR_ARGUMENT_ROWS, TaskEnv, TaskVectorEnv, vector_doc, vectorized_section,
+)
 from ship_env.envs.observation import OBS_CLIP, VZ_SCALE, ObsEntry, scalar_entry
 from ship_env.envs.task import DescentTask
 from ship_env.motion import DEFAULT_SPEED, HOOKS, MotionConfig
@@ -339,24 +341,14 @@ _DOC = f"""
     >>> obs, info = env.reset(seed=0)
     >>> obs.shape
     (88,)
-    >>> env.action_space
-    Discrete(2)
+    >>> env.unwrapped.observation_names[:5]
+    ('height', 'velocity', 'committed', 'time_waited', 'hoist_speed')
     >>> env = gym.make("CraneTransfer-v0", hook="semisub", operation="set_down")
-    >>> obs, info = env.reset(seed=0)
-    >>> info["speed"], obs.shape
-    (0.0, (88,))
+    >>> info = env.reset(seed=0)[1]
+    >>> info["speed"]
+    0.0
 
-    ## Vectorized environment
-
-    `gym.make_vec(..., vectorization_mode="vector_entry_point")` gives
-    `CraneTransferVectorEnv`: the same task over `num_envs` environments on one batched
-    state, env i seeded as SyncVectorEnv's sub-env i (seed + i).
-
-    >>> envs = gym.make_vec("CraneTransfer-v0", num_envs=4, vectorization_mode="vector_entry_point")
-    >>> obs, info = envs.reset(seed=0)
-    >>> obs.shape
-    (4, 88)
-
+{vectorized_section("CraneTransfer-v0", 88)}
     ## Version History
 
     * v0: initial version; `hook="semisub"` (relative motion) added within v0: the
@@ -371,8 +363,6 @@ class CraneTransferEnv(TaskEnv):
 
 
 class CraneTransferVectorEnv(TaskVectorEnv):
-    __doc__ = ("CraneTransfer-v0 over `num_envs` environments on one batched state "
-               "(vector_entry_point). Same rules as CraneTransferEnv; extra arguments: "
-               "`num_envs`, `max_episode_steps`, `autoreset_mode`.\n" + _DOC)
+    __doc__ = vector_doc("CraneTransfer-v0", "CraneTransferEnv", _DOC)
     task_class = CraneTask
     config_class = CraneConfig

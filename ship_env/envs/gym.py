@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from ship_env.envs.task import BatchedTask
 
 __all__ = ["ENV_ARGUMENT_ROWS", "TIMEOUT_KEYS", "TIMEOUT_REASON", "TaskEnv", "TaskVectorEnv", "TimeoutInfo",
-           "VECTOR_ARGUMENT_ROWS", "with_timeouts"]
+           "VECTOR_ARGUMENT_ROWS", "vector_doc", "vectorized_section", "with_timeouts"]
 
 #: The env docstrings' Arguments rows of the constructors' own keywords (besides the
 #: config's): every env's, then the vector env's.
@@ -38,6 +38,42 @@ VECTOR_ARGUMENT_ROWS = """\
     | `num_envs` | 1 | - | vector env only: number of environments, >= 1 |
     | `max_episode_steps` | None (make_vec: 600) | steps | vector env only: truncation (the waiting limit), counted per env |
     | `autoreset_mode` | AutoresetMode.NEXT_STEP | - | vector env only: NEXT_STEP, SAME_STEP (as SB3 needs) or DISABLED |"""
+
+
+def vectorized_section(env_id: str, obs_size: int) -> str:
+    """The env docstrings' "Vectorized environment" section, its example included.
+
+    Parameters
+    ----------
+    env_id
+        The Gymnasium id.
+    obs_size
+        The default observation's length (the example's output).
+
+    Returns
+    -------
+    str
+        The section, indented as the docstrings are.
+    """
+    return f"""\
+    ## Vectorized environment
+
+    `gym.make_vec("{env_id}", num_envs, vectorization_mode="vector_entry_point")` runs the
+    same task over `num_envs` environments on one batched state (no Python loop over
+    envs per step), env i seeded as SyncVectorEnv's sub-env i (seed + i).
+
+    >>> envs = gym.make_vec("{env_id}", num_envs=4, vectorization_mode="vector_entry_point")
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs.shape
+    (4, {obs_size})
+"""
+
+
+def vector_doc(env_id: str, single_name: str, doc: str) -> str:
+    """A vector env's docstring: one line on what it adds to the single env ``single_name``, then ``doc``."""
+    return (f"{env_id} over `num_envs` environments on one batched state (vector_entry_point). Same rules "
+            f"as {single_name}; extra arguments: `num_envs`, `max_episode_steps` (truncation, counted per "
+            "env), `autoreset_mode` (AutoresetMode.NEXT_STEP default, SAME_STEP, DISABLED).\n" + doc)
 
 #: The end keys a truncated episode (the waiting limit) carries too: success False and
 #: failure_reason "timeout", so success rates (SB3's EvalCallback, the benchmark) count

@@ -9,7 +9,9 @@ import numpy as np
 
 from ship_env.checks import check_flag, check_point, check_range
 from ship_env.envs.config import ARGUMENTS_HEADER, POINT_HALF_BEAM, POINT_HALF_LENGTH, TASK_ARGUMENT_ROWS, TaskConfig
-from ship_env.envs.gym import ENV_ARGUMENT_ROWS, VECTOR_ARGUMENT_ROWS, TaskEnv, TaskVectorEnv
+from ship_env.envs.gym import (
+    ENV_ARGUMENT_ROWS, VECTOR_ARGUMENT_ROWS, TaskEnv, TaskVectorEnv, vector_doc, vectorized_section,
+)
 from ship_env.envs.task import DescentTask
 from ship_env.motion import DEFAULT_SPEED
 from ship_env.vessels.particulars import FLIGHT_DECK_SPOT
@@ -214,17 +216,7 @@ _DOC = f"""
     >>> round(reward, 6), terminated, info["time_waited"]
     (-0.002, False, 0.1)
 
-    ## Vectorized environment
-
-    `gym.make_vec(..., vectorization_mode="vector_entry_point")` gives
-    `ShipLandingVectorEnv`: the same task over `num_envs` environments on one batched
-    state, env i seeded as SyncVectorEnv's sub-env i (seed + i).
-
-    >>> envs = gym.make_vec("ShipLanding-v0", num_envs=4, vectorization_mode="vector_entry_point")
-    >>> obs, info = envs.reset(seed=0)
-    >>> obs.shape
-    (4, 87)
-
+{vectorized_section("ShipLanding-v0", 87)}
     ## Version History
 
     * v0: initial version.
@@ -238,9 +230,6 @@ class ShipLandingEnv(TaskEnv):
 
 
 class ShipLandingVectorEnv(TaskVectorEnv):
-    __doc__ = ("ShipLanding-v0 over `num_envs` environments on one batched state "
-               "(vector_entry_point). Same rules as ShipLandingEnv; extra arguments: "
-               "`num_envs`, `max_episode_steps` (truncation, counted per env), "
-               "`autoreset_mode` (AutoresetMode.NEXT_STEP default, SAME_STEP, DISABLED).\n" + _DOC)
+    __doc__ = vector_doc("ShipLanding-v0", "ShipLandingEnv", _DOC)
     task_class = LandingTask
     config_class = LandingConfig
