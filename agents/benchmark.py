@@ -38,6 +38,7 @@ import numpy as np
 from agents.files import save_figure_atomic, write_atomic
 from agents.rules import RULE_AGENTS, RuleAgent, TaskSpec, make_rule_agent, parse_agent_spec
 from agents.training import PREDICTORS as TRAINED_PREDICTORS, load_model
+from ship_env.envs.config import DEFAULT_SEA_STATE
 from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED, PREDICTORS as ENV_PREDICTORS
 
 DEFAULT_AGENTS = ("immediate", "non-predictive", "predictive", "oracle")
@@ -92,9 +93,9 @@ class Sea:
         return self.as_dict()
 
 
-def sea_grid(sea_states: Sequence[int] = (5,), headings: Sequence[float] = (DEFAULT_HEADING,),
-             speeds: Sequence[float] = (DEFAULT_SPEED,), hs: float | None = None,
-             peak_period: float | None = None) -> list[Sea]:
+def sea_grid(sea_states: Sequence[int] = (DEFAULT_SEA_STATE,), headings: Sequence[float] = (DEFAULT_HEADING,),
+             speeds: Sequence[float] = (DEFAULT_SPEED,), hs: float | None = None, peak_period: float | None = None,
+             ) -> list[Sea]:
     """The product sea states x headings x speeds; ``hs``/``peak_period`` override the
     sea states with one sea (either alone replaces that value of every sea state)."""
     from ship_env.sea import SeaState

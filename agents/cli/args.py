@@ -18,14 +18,10 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 __all__ = [
-    "DEFAULT_SEA_STATE", "add_env_argument", "add_json_argument", "add_out_argument", "add_sea_arguments",
+    "add_env_argument", "add_json_argument", "add_out_argument", "add_sea_arguments",
     "check_noise", "emit_json", "finite_float", "number_list", "parse_channels", "positive_float", "positive_int",
     "progress_bar", "sea_from_args", "sea_kwargs",
 ]
-
-#: The sea when no sea option is given: sea state 5, the papers' case.
-DEFAULT_SEA_STATE = 5
-
 
 # --------------------------------------------------------------------------- argparse types
 
@@ -88,7 +84,12 @@ def number_list(name: str, kind: type = float) -> Callable[[str], list]:
 # --------------------------------------------------------------------------- shared options
 
 def add_sea_arguments(parser: argparse.ArgumentParser, defaults: dict[str, float] | None = None) -> None:
-    """The one-sea overrides shared by every subcommand: --sea-state --hs --peak-period --heading --speed."""
+    """The one-sea overrides shared by every subcommand: --sea-state --hs --peak-period --heading --speed.
+
+    Without them the sea is ship_env's default sea state (5, the papers' case).
+    """
+    from ship_env.envs.config import DEFAULT_SEA_STATE
+
     defaults = defaults or {}
     group = parser.add_argument_group(f"sea (defaults: sea state {DEFAULT_SEA_STATE}, the papers' case)")
     group.add_argument("--sea-state", type=int, default=None, metavar="CODE",
@@ -141,6 +142,7 @@ def add_env_argument(parser: argparse.ArgumentParser, from_model: bool = False) 
 
 def sea_from_args(args: argparse.Namespace):
     """SeaState from --sea-state / --hs / --peak-period (ValueError on bad values)."""
+    from ship_env.envs.config import DEFAULT_SEA_STATE
     from ship_env.sea import SeaState
 
     base = SeaState.from_code(DEFAULT_SEA_STATE if args.sea_state is None else args.sea_state)

@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from agents.cli.args import (
-    DEFAULT_SEA_STATE, add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, emit_json,
-    number_list, positive_int, progress_bar,
+    add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, emit_json, number_list, positive_int,
+    progress_bar,
 )
 
 HELP = "success rate of predictive vs non-predictive timing over a grid of seas"
@@ -113,6 +113,7 @@ def _hook_kwargs(args: argparse.Namespace) -> dict[str, str]:
 def run(args: argparse.Namespace) -> int:
     """``ship-env benchmark``: run the grid, write the files, print the summary (or --json)."""
     from agents import benchmark as bench
+    from ship_env.envs.config import DEFAULT_SEA_STATE
     from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED
 
     if args.sea_state is not None and args.sea_states is not None:
