@@ -80,7 +80,7 @@ def test_adaptive_converges_on_a_sea_30_percent_off(heave_pitch) -> None:
     record = study.simulate_sea(setup, [truth], 6000, 4, np.random.default_rng(11))
     matched = setup.predictor(catalog.build_model("heave-pitch", SeaState(3.048, 2 * np.pi / truth)).linear)
     nominal = setup.predictor(catalog.build_model("heave-pitch", SeaState.from_code(5)).linear)
-    forecasts, estimates = study._run_methods(setup, adaptive, nominal, matched, record)
+    forecasts, estimates = study.run_methods(setup, adaptive, nominal, matched, record)
     assert np.all(np.abs(estimates["mmae"][:, 600:] / truth - 1) < 0.05)
     lag, start = int(round(5.0 / DT)), 2000
 

@@ -49,8 +49,7 @@ def test_both_checkers_pass(env: gym.Env) -> None:
 def test_quantities_are_deck_minus_hook(env: gym.Env) -> None:
     """The task's z, vz are the joint model's spot-minus-hook outputs; roll, pitch the ship's."""
     motion = env.unwrapped.task.motion
-    key = motion._sea_key(motion._probe_params())
-    vessel = motion._ctx.vessel(key)
+    vessel = motion.vessel_model(0)
     assert isinstance(vessel, RelativeMotionModel) and vessel.spot == SEMISUB_CARGO_POINT
     lin = vessel.linear
     w = np.linspace(0.2, 2.0, 40)
@@ -60,7 +59,7 @@ def test_quantities_are_deck_minus_hook(env: gym.Env) -> None:
     np.testing.assert_allclose(H[:, 1], H[:, 4] - H[:, 5], atol=1e-12)
     # The reduced model the truth and filter run is the same transfer function.
     names = ["point_z", "point_vz", "roll", "pitch", "ship_heave", "ship_pitch", "ship_roll"]
-    model = motion._ctx.model(key)
+    model = motion.linear_model(0)
     assert model.output_names == tuple(names)
     np.testing.assert_allclose(model.frequency_response(w), lin.select_outputs(names).frequency_response(w),
                                atol=1e-9)

@@ -243,7 +243,7 @@ def test_forecast_matrices_match_predictors_forecaster():
     key = (cfg.sea, cfg.speed, cfg.heading)
     model, truth = ctx.model(key), ctx.truth(key)
     kf = SteadyStateKalman(truth.Ad, truth.Qd, model.C[4:], ctx.R_filter)
-    F, std = designs._forecasts(truth.Ad, truth.Qd, model.C[:4], cfg.horizon_steps, kf.P_post)
+    F, std = designs.forecast_matrices(truth.Ad, truth.Qd, model.C[:4], cfg.horizon_steps, kf.P_post)
     ref = Forecaster(model.A, model.B @ model.B.T, model.C[:4], cfg.horizons, kf.P_post)
     scale = np.abs(ref.matrix).max(axis=1, keepdims=True)
     assert np.all(np.abs(F.T - ref.matrix) <= 1e-8 * scale)

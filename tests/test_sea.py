@@ -30,7 +30,7 @@ from ship_env.sea import (
     turning_point,
 )
 from ship_env.sea.encounter import encounter_frequency_band
-from ship_env.sea.factorization import _sum_of_papers_filters
+from ship_env.sea.factorization import sum_of_papers_filters
 from ship_env.statespace import LinearModel
 
 
@@ -297,7 +297,7 @@ def test_papers_filter_double_peak() -> None:
     designs = [papers_design(0.6, 0.14), papers_design(1.4, 0.25)]
     w = np.linspace(0.05, 5.0, 800)
     parts = sum(k * k * w**4 / (w0**4 + w**4) ** 3 / math.pi for w0, k in designs)
-    np.testing.assert_allclose(model_spectrum(_sum_of_papers_filters(designs), w), parts, rtol=1e-9)
+    np.testing.assert_allclose(model_spectrum(sum_of_papers_filters(designs), w), parts, rtol=1e-9)
     single = papers_sea_filter(sea, speed, heading, single_peak=True)
     assert single.n_states == 6
     assert _variance(single) == pytest.approx(sea.m0, rel=1e-9)

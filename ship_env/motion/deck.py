@@ -276,6 +276,15 @@ class DeckMotion:
         self._make_views()
 
     # ------------------------------------------------------------ set-up
+    def vessel_model(self, i: int = 0) -> Any:
+        """The vessel model (with the task point's outputs) of env ``i``'s current sea."""
+        return self._ctx.vessel(self._sea_key(tuple(self.sea_params[i])))
+
+    def linear_model(self, i: int = 0) -> Any:
+        """The reduced :class:`~ship_env.statespace.LinearModel` env ``i``'s truth and filter run:
+        outputs the task point's z, vz, roll, pitch, then the measured channels."""
+        return self._ctx.model(self._sea_key(tuple(self.sea_params[i])))
+
     def _probe_params(self) -> tuple[float, float, float, float]:
         cfg = self.config
         if cfg.sea_range is None:

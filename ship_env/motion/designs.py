@@ -257,7 +257,7 @@ class DesignCache:
         """Steady-state filter and forecasts for a design model (its exact discretization)."""
         C = design.model.C
         kf = SteadyStateKalman(design.Ad, design.Qd, C[4:], self.R_filter)
-        F, std = _forecasts(design.Ad, design.Qd, C[:4], self.config.horizon_steps, kf.P_post)
+        F, std = forecast_matrices(design.Ad, design.Qd, C[:4], self.config.horizon_steps, kf.P_post)
         # [y, x_post] @ K_big = [x_post', x_post' @ F]: update and forecast in one matmul.
         upd = np.vstack([kf.K.T, kf.closed_loop.T])    # (m + nf, nf)
         K_big = np.hstack([upd, upd @ F])
@@ -301,7 +301,7 @@ class DesignCache:
         return StartDesign(frozen(init))
 
 
-def _forecasts(Ad: np.ndarray, Qd: np.ndarray, C: np.ndarray, steps: Sequence[int],
+def forecast_matrices(Ad: np.ndarray, Qd: np.ndarray, C: np.ndarray, steps: Sequence[int],
                P_post: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Forecast matrix (n, k H) and error std (H, k) of outputs C (k, n) ``steps`` ahead.
 

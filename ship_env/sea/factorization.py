@@ -172,7 +172,7 @@ def papers_sea_filter(sea: SeaState, speed: float, heading: float, single_peak: 
         w0, gain = papers_design(encounter_peak_frequency(sea, speed, heading), sea.m0)
         den = _papers_quadratic(w0)
         return _cascade([(0, 1, 0), (0, 1, 0), (0, 0, 1)], [den] * 3, gain)
-    return _sum_of_papers_filters(_place_two_peaks(sea, speed, heading))
+    return sum_of_papers_filters(_place_two_peaks(sea, speed, heading))
 
 
 def _local_peak(f, guess: float, window: float = 0.3) -> float | None:
@@ -210,7 +210,7 @@ def _place_two_peaks(sea: SeaState, speed: float, heading: float) -> list[tuple[
     return [papers_design(p, c.m0) for p, c in zip(placed, parts)]
 
 
-def _sum_of_papers_filters(designs: Sequence[tuple[float, float]]) -> LinearModel:
+def sum_of_papers_filters(designs: Sequence[tuple[float, float]]) -> LinearModel:
     """One filter whose spectrum is the sum of two papers' filters' spectra (12 states).
 
     With u = w^2, |H_i|^2 = K_i^2 u^2 / (w_i^4 + u^2)^3, so the sum is u^2 P(u) / prod_i (w_i^4 + u^2)^3

@@ -89,7 +89,7 @@ def _rolling_error_pct(truth: np.ndarray, forecast: np.ndarray, lag: int, true_s
     return 100.0 * np.sqrt(out)
 
 
-def _run_methods(setup: FilterSetup, adaptive, nominal: KalmanPredictor, matched: KalmanPredictor | None,
+def run_methods(setup: FilterSetup, adaptive, nominal: KalmanPredictor, matched: KalmanPredictor | None,
                  record: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Forecasts at SCORE_HORIZON_S (N, T, k) per method, and modal-frequency estimates (N, T)."""
     y = record["measured"]
@@ -223,7 +223,7 @@ def adaptive_study(group: str = "heave-pitch", sea: SeaState | None = None, spee
         steps = int(round(duration_s / setup.dt))
         record = simulate_sea(setup, [wm], steps, n_records, rng, sea, speed, heading)
         matched = setup.predictor(build_model(group, with_modal_frequency(sea, wm), speed, heading).linear)
-        forecasts, estimates = _run_methods(setup, adaptive, nominal, matched, record)
+        forecasts, estimates = run_methods(setup, adaptive, nominal, matched, record)
         summary = _summarise(setup, record, forecasts, estimates, window, every)
         summary["offset"] = float(offset)
         payload["constant"].append(summary)
@@ -233,7 +233,7 @@ def adaptive_study(group: str = "heave-pitch", sea: SeaState | None = None, spee
         n_seg = int(round(drift_duration_s / DRIFT_SEGMENT_S))
         wms = sea.modal_frequency * (1.0 + np.linspace(drift[0], drift[1], n_seg))
         record = simulate_sea(setup, wms, int(round(DRIFT_SEGMENT_S / setup.dt)), n_records, rng, sea, speed, heading)
-        forecasts, estimates = _run_methods(setup, adaptive, nominal, None, record)
+        forecasts, estimates = run_methods(setup, adaptive, nominal, None, record)
         summary = _summarise(setup, record, forecasts, estimates, window, every, settle_s=600.0)
         summary["range"] = [float(v) for v in drift]
         payload["drift"] = summary
