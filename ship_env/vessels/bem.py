@@ -157,6 +157,12 @@ def wigley_hull(length: float, beam: float, draft: float, *, panels_length: int 
     waterplane coefficient 2/3, KB = 5T/8, BM_T = (3/35) B^2/T. Given ``block_coefficient``,
     p is chosen so that Cb = (2/3) p/(p + 1) (fuller ends for larger p; Cb < 2/3).
 
+    The panels are flat-ish quadrilaterals on the curved surface. Capytaine mirrors a
+    panel by reversing its vertex order, which splits a warped quadrilateral along the
+    other diagonal, so the mirrored halves differ by the warp (O(h^2)): on the DD-963's
+    60 x 14 mesh, head-sea sway, roll and yaw excitation are 1e-6-2e-4 of surge and pitch
+    instead of 0, and C45 is 2e-4 of sqrt(C44 C55).
+
     Parameters
     ----------
     length, beam, draft

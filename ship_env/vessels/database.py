@@ -446,11 +446,16 @@ class HydroDatabase:
     # ------------------------------------------------------------------ response
     def motion_rao(self, heading_deg: float, *, roll_damping: float = 0.0,
                    extra_damping: Any = None, point: Any = None) -> np.ndarray:
-        """Exact zero-speed motion RAO (F, 6), complex, at the data's frequencies.
+        """Exact motion RAO (F, 6), complex, at the data's wave frequencies.
 
         Solves (-w^2 (M + A(w)) + i w (B(w) + B_extra) + C) x = F(w, heading) at each
         frequency, about the reference point (time factor e^{+i w t}, per metre of wave
         amplitude, phase relative to the elevation at the reference point).
+
+        At forward speed (``speed`` > 0) the same equations are solved at the encounter
+        frequency w_e = w - k U cos(heading), with A and B interpolated at w_e (linearly;
+        held at the table's end values outside it) and the excitation of wave frequency w:
+        the response in axes moving with the ship, time factor e^{+i w_e t}.
 
         Parameters
         ----------
@@ -470,22 +475,42 @@ class HydroDatabase:
         Raises
         ------
         ValueError
-            For forward-speed data (A and B then belong to the encounter frequency; not
-            done here), an untabulated heading, or a negative ``roll_damping``.
+            For an untabulated heading, a negative ``roll_damping``, or (at speed) a
+            frequency whose encounter frequency is not positive (following seas at or
+            past the speed of the waves).
         """
-        if self.speed != 0.0:
-            raise ValueError(f"motion_rao solves zero-speed data only; this database is at speed {self.speed:g} m/s")
         zeta = _number("roll_damping", roll_damping, positive=True, allow_zero=True)
         F = self.excitation_for(heading_deg)
-        B = self.radiation_damping.copy()
+        w = self.frequencies
+        if self.speed == 0.0:
+            we, A, B = w, self.added_mass, self.radiation_damping.copy()
+        else:
+            k = wavenumber(w, self.g, self.water_depth)
+            we = w - k * self.speed * math.cos(math.radians(float(heading_deg)))
+            if np.any(we <= 0):
+                bad = w[we <= 0][0]
+                raise ValueError(f"at speed {self.speed:g} m/s and heading {heading_deg:g} deg the encounter "
+                                 f"frequency is not positive from w = {bad:g} rad/s (waves overtaken or "
+                                 "riding with the ship): not supported")
+            A, B = self._at_encounter(self.added_mass, we), self._at_encounter(self.radiation_damping, we)
         if extra_damping is not None:
             B = B + _array("extra_damping", extra_damping, (6, 6))
         if zeta:
             B[:, 3, 3] += zeta * self.roll_critical_damping()
-        w = self.frequencies[:, None, None]
-        Z = -w**2 * (self.inertia + self.added_mass) + 1j * w * B + self.hydrostatic_stiffness
+        s = we[:, None, None]
+        Z = -s**2 * (self.inertia + A) + 1j * s * B + self.hydrostatic_stiffness
         x = np.linalg.solve(Z, F[:, :, None])[:, :, 0]
         return x if point is None else point_motion(x, point)
+
+    def _at_encounter(self, table: np.ndarray, we: np.ndarray) -> np.ndarray:
+        """``table`` (F, 6, 6) interpolated linearly at frequencies ``we``, held at the ends."""
+        f = self.frequencies
+        if f.size == 1:
+            return np.repeat(table, we.size, axis=0)
+        x = np.clip(we, f[0], f[-1])
+        i = np.clip(np.searchsorted(f, x, side="right") - 1, 0, f.size - 2)
+        t = ((x - f[i]) / (f[i + 1] - f[i]))[:, None, None]
+        return (1.0 - t) * table[i] + t * table[i + 1]
 
     # ------------------------------------------------------------------- the file
     def to_dict(self, significant_digits: int | None = None) -> dict[str, Any]:
