@@ -174,19 +174,14 @@ def test_agent_specs_and_errors(landing: TaskSpec) -> None:
 # --------------------------------------------------------------------------- training (slow)
 
 @pytest.mark.slow
-def test_rl_zoo_trains_on_our_env(tmp_path) -> None:
+def test_rl_zoo_trains_on_our_env(tmp_path, python, child_env) -> None:
     """The documented RL Zoo command, on a tiny budget; its model runs in the benchmark."""
-    import os
     import subprocess
-    import sys
-    from pathlib import Path
 
-    root = Path(__file__).resolve().parent.parent
-    env = {**os.environ, "PYTHONPATH": str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""), "MPLBACKEND": "Agg"}
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "ShipLanding-v0", "--gym-packages",
+    cmd = [python, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "ShipLanding-v0", "--gym-packages",
            "ship_env", "--conf-file", "agents.zoo.ppo", "-n", "2048", "--seed", "0", "--num-threads", "1",
            "--eval-freq", "-1", "-f", str(tmp_path / "logs")]
-    done = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run(cmd, cwd=tmp_path, env=child_env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     model = tmp_path / "logs" / "ppo" / "ShipLanding-v0_1" / "ShipLanding-v0.zip"
     assert model.exists()

@@ -28,7 +28,8 @@ from ship_env.sea import SeaState, encounter_frequency_band, encounter_spectrum,
 from ship_env.simulate import MeasurementModel, SpectralTruth, StateSpaceTruth
 from ship_env.vessels.catalog import DT, GROUPS, build_model
 
-DEFAULT_HORIZONS = tuple(np.round(np.arange(0.0, 10.0 + 1e-9, 0.5), 10))
+#: Horizons, s, of the printed error curves: 0 to 10 s every 0.5 s (the papers' Figs. 2-6 axis).
+CURVE_HORIZONS_S = tuple(np.round(np.arange(0.0, 10.0 + 1e-9, 0.5), 10))
 FULL_STATE = "full-state"
 FILTER_TRANSIENT_S = 60.0  # s skipped before scoring (the paper starts predicting at t = 40 s)
 # Noise scale of the papers' "large noise" case (OTC 4388 Figs. 4-6), relative to
@@ -109,7 +110,7 @@ def predictability(
     heading: float | None = None,
     measured: Sequence[str] | None = None,
     noise: float = 1.0,
-    horizons: Sequence[float] = DEFAULT_HORIZONS,
+    horizons: Sequence[float] = CURVE_HORIZONS_S,
     dt: float = DT,
     spectral_truth: bool = False,
     white_noise: bool = False,
