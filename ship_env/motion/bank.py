@@ -96,7 +96,7 @@ LOWPASS_FREQUENCY = 2.5  # rad/s: above the wave band (< 1.5 rad/s encounter), f
 
 def bank_grid(sea: SeaState | None = None, span: tuple[float, float] = BANK_SPAN, size: int = BANK_SIZE) -> np.ndarray:
     """(G,) log-spaced modal frequencies, rad/s, around the sea's."""
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     if not (0 < span[0] < 1 < span[1]) or size < 2:
         raise ValueError(f"span must bracket 1 (got {span}) and size be >= 2 (got {size})")
     return sea.modal_frequency * np.geomspace(span[0], span[1], int(size))
@@ -122,7 +122,7 @@ def modal_calibration(setup: FilterSetup, channel: str, grid: np.ndarray, sea: S
     w^2 U / g), the ship filters it (heave follows long waves, ignores short ones), and
     the noise adds high-frequency crossings.
     """
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     measurement = setup.measurement()
     if channel not in measurement.channels:
         raise ValueError(f"channel must be one of the measured channels {measurement.channels}, got {channel!r}")
@@ -190,7 +190,7 @@ def design_bank(setup: FilterSetup, grid: np.ndarray, sea: SeaState | None = Non
     ``model_for(sea)`` builds the design model for a sea (default: the group's model at
     ``speed`` and ``heading``); the environments pass their six-DOF model with the deck point.
     """
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     if model_for is None:
         model_for = lambda s: build_model(setup.group, s, speed, heading).linear  # noqa: E731
     return [setup.predictor(model_for(with_modal_frequency(sea, wm))) for wm in grid]
@@ -208,7 +208,7 @@ def bank_predictor(setup: FilterSetup, sea: SeaState | None = None, speed: float
     drives the weights when ``weighting="upcrossing"``); its calibration needs the
     group's models, so not with ``model_for``. ``options`` go to AdaptivePredictor.
     """
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     grid = bank_grid(sea) if grid is None else np.asarray(grid, dtype=float)
     estimator, channel = None, 0
     if upcrossing:

@@ -91,10 +91,6 @@ class SeaRange:
         return out[0], out[1], out[2], out[3]
 
 
-def _default_sea() -> SeaState:
-    return SeaState.from_code(5)
-
-
 @dataclass(frozen=True)
 class MotionConfig:
     """What to simulate, measure and forecast. All validated at construction.
@@ -173,8 +169,8 @@ class MotionConfig:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "sea", _default_sea() if self.sea is None else self.sea)
-        set_(self, "nominal_sea", _default_sea() if self.nominal_sea is None else self.nominal_sea)
+        set_(self, "sea", SeaState.papers() if self.sea is None else self.sea)
+        set_(self, "nominal_sea", SeaState.papers() if self.nominal_sea is None else self.nominal_sea)
         for name in ("sea", "nominal_sea"):
             if not isinstance(getattr(self, name), SeaState):
                 raise TypeError(f"{name} must be a SeaState, got {type(getattr(self, name)).__name__}")

@@ -46,7 +46,7 @@ def simulate_sea(setup: FilterSetup, modal_frequencies: Sequence[float], segment
     measurements, ``true_std`` (T, k) each step's stationary rms of the motions and
     ``modal_frequency`` (T,) rad/s; T = len(modal_frequencies) * segment_steps.
     """
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     measurement = setup.measurement()
     measurement.reset(rng, n_records)
     T = len(modal_frequencies) * int(segment_steps)
@@ -194,7 +194,7 @@ def adaptive_study(group: str = "heave-pitch", sea: SeaState | None = None, spee
     weighted by the up-crossing estimate. All draws from ``default_rng(seed)``.
     """
     setup = make_setup(group, measured, noise, HORIZONS_S)
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     if not (np.isfinite(duration_s) and duration_s >= 4 * ROLLING_S):
         raise ValueError(f"duration_s must be >= {4 * ROLLING_S} s, got {duration_s!r}")
     if not (isinstance(n_records, (int, np.integer)) and n_records >= 1):

@@ -149,7 +149,7 @@ def predictability(
     progress
         optional callable(int) advanced by the number of simulated steps.
     """
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     vessel = build_model(group, sea, speed, heading)
     motions = GROUPS[group]
     if noise < 0 or not np.isfinite(noise):

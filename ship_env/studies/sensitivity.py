@@ -150,7 +150,7 @@ def sensitivity(
     (e.g. sway in head seas) or outside the models' validity is skipped with a note.
     """
     setup = make_setup(group, measured, noise, horizons, dt)
-    sea = SeaState.from_code(5) if sea is None else sea
+    sea = SeaState.papers() if sea is None else sea
     if sea.has_swell:
         raise ValueError("sea: the nominal sea must be single-peaked (the spectrum case adds the swell)")
     unknown = [p for p in parameters if p not in PARAMETERS]
