@@ -20,7 +20,11 @@ from gymnasium.envs.registration import registry
 import ship_env  # noqa: F401  registers the env ids
 from agents.files import save_model_atomic, write_atomic
 from ship_env.checks import check_choice
+from ship_env.extras import MissingExtraError, require_extra
 from ship_env.motion import PREDICTORS as ENV_PREDICTORS
+
+__all__ = ["ALGOS", "DEFAULT_ENV", "ENVS", "HYPERPARAMS", "PREDICTORS", "MissingExtraError", "TrainConfig",
+           "load_model", "make_env", "train", "versions"]
 
 #: The ship-env tasks: the ids ship_env registers with Gymnasium, in its order. Training,
 #: the RL Zoo settings (agents.zoo) and the command line's --env offer these.
@@ -129,7 +133,11 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
           verbose: int = 0) -> Path:
     """Train; returns the path of the final model (out/model.zip). Also writes
     out/config.json, out/best_model.zip and out/evaluations.npz (EvalCallback) and
-    out/checkpoints/."""
+    out/checkpoints/.
+
+    Raises MissingExtraError (an ImportError, one line naming the ``rl`` extra) when
+    stable-baselines3 or torch is not installed."""
+    require_extra("rl", "train")
     import torch
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.utils import set_random_seed
@@ -166,10 +174,15 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
 
 
 def load_model(path: Path) -> tuple[Any, dict[str, Any] | None]:
-    """An SB3 model from a zip and the config.json beside it (None if absent)."""
+    """An SB3 model from a zip and the config.json beside it (None if absent).
+
+    Raises FileNotFoundError if there is no such file, then MissingExtraError (an
+    ImportError, one line naming the ``rl`` extra) when stable-baselines3 or torch is not
+    installed (``ship-env evaluate`` and ``benchmark --model`` load models here)."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"model {path}: no such file")
+    require_extra("rl", "loading a trained model")
     cfg_path = path.parent / "config.json"
     config = json.loads(cfg_path.read_text()) if cfg_path.exists() else None
     order = [config["algo"]] if config and config.get("algo") in ALGOS else []

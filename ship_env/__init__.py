@@ -1,6 +1,38 @@
-"""ship-env: vessel motions in random seas, deck-motion forecasts, and Gymnasium tasks on top."""
+"""ship-env: vessel motions in random seas, deck-motion forecasts, and Gymnasium tasks on top.
 
-__version__ = "0.1.0"
+Installed as the distribution :data:`DISTRIBUTION` (``pip install ship-motion-gym``; the
+name ``ship-env`` on PyPI is an unrelated project); imported as ``ship_env``.
+"""
+
+#: The distribution's name (pyproject.toml's ``name``): what ``pip install`` takes.
+DISTRIBUTION = "ship-motion-gym"
+
+
+def _version() -> str:
+    """pyproject.toml's ``version``: from the installed distribution's metadata, else (a
+    source tree that was never installed) from the pyproject.toml beside the package."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(DISTRIBUTION)
+    except PackageNotFoundError:
+        import tomllib
+        from pathlib import Path
+
+        pyproject = Path(__file__).resolve().parent.parent / "pyproject.toml"
+        try:
+            project = tomllib.loads(pyproject.read_text())["project"]
+        except (OSError, KeyError, tomllib.TOMLDecodeError):
+            return "0+unknown"
+        return str(project["version"]) if project.get("name") == DISTRIBUTION else "0+unknown"
+
+
+def __getattr__(name: str) -> str:
+    """``ship_env.__version__``, looked up on first use (importlib.metadata costs ~20 ms)."""
+    if name == "__version__":
+        globals()["__version__"] = value = _version()
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _register_envs() -> None:

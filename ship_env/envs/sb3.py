@@ -25,7 +25,15 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
+
+from ship_env.extras import require_extra
+
+# The adapter subclasses SB3's VecEnv, so SB3 must be there when this module loads: without
+# the rl extra, importing it raises MissingExtraError (one line naming the extra).
+require_extra("rl", "ship_env.envs.sb3", ("stable_baselines3",))
+from stable_baselines3.common.vec_env.base_vec_env import (  # noqa: E402
+    VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn,
+)
 
 __all__ = ["SB3VecEnv", "make_sb3_vec_env"]
 
