@@ -3,7 +3,7 @@
 Usage (needs ``pip install .[bem]``; about 7 minutes on one core)::
 
     OMP_NUM_THREADS=1 nice python scripts/make_dd963_database.py            # zero speed
-    OMP_NUM_THREADS=1 nice python scripts/make_dd963_database.py --speed 4.72 --speed 6.4
+    OMP_NUM_THREADS=1 nice python scripts/make_dd963_database.py --speed 4.72 --speed 6.4   # + 2 x 16 min
 
 The hull
     A Wigley hull y = B/2 (1 - (2x/L)^2)(1 - (z/T)^2) with the DD-963's main dimensions
@@ -65,11 +65,40 @@ function at the encounter frequency w_e = |w - k U cos b|, the radiation boundar
 condition with the uniform-flow m-terms (-U d(dof)/dx . n), the pressure
 i w_e rho phi + rho U d(phi)/dx (Bernoulli in the moving frame), and the incident wave
 (its Froude-Krylov pressure and the diffraction boundary condition) at the wave
-frequency w. Radiation at speed depends only on w_e; the file holds A and B at encounter
-frequencies equal to ``frequencies`` and the excitation at wave frequencies
-``frequencies`` (each problem solved at its own w_e, so a Green-function matrix per
-frequency and heading: 13 times the zero-speed work). It is not a forward-speed Green
-function; its A and B are not symmetric.
+frequency w. It is not a forward-speed Green function; its A and B are not symmetric
+(A35 != A53, as in strip theory). Radiation at speed depends only on w_e: the file holds
+A and B at encounter frequencies equal to ``frequencies`` and the excitation at wave
+frequencies ``frequencies``; HydroDatabase.motion_rao interpolates A and B at each
+w_e (held at the 2.0 rad/s end value beyond it: at 6.4 m/s in head seas that is
+w > 1.15 rad/s, where the motions are below 2 % of the wave).
+
+Each diffraction problem at speed has its own encounter frequency, so its own
+Green-function matrix (with its gradient, about 12 s on the 1600-panel mesh): all 13
+headings would take about 1.8 h per speed on 1600 panels and 7 h on the 3360 of the
+zero-speed file. The committed forward-speed files therefore have the papers' headings
+only, 135 deg (sway-roll-yaw at 15.5 ft/s) and 180 deg (heave-pitch at 21 ft/s), 39
+frequencies 0.1-2.0 rad/s every 0.05, on the 1600-panel check mesh (0.3 % from the
+production mesh at zero speed), and the zero-speed file's roll radius: 16 min per speed
+on a shared machine. The runs printed (7.5 % roll damping)::
+
+    speed 4.72 m/s                          speed 6.4 m/s
+    heading  w     w_e  heave pitch/k roll/k | w_e  heave pitch/k roll/k
+    135     0.20  0.21  0.997  0.710  0.741 | 0.22  0.997  0.712  0.682
+    135     0.40  0.45  0.931  0.723  2.163 | 0.47  0.937  0.742  2.532
+    135     0.60  0.72  0.708  0.633  1.969 | 0.77  0.762  0.659  1.580
+    135     0.90  1.18  0.183  0.118  0.305 | 1.27  0.152  0.101  0.253
+    135     1.10  1.51  0.041  0.034  0.062 | 1.66  0.025  0.024  0.047
+    180     0.20  0.22  0.992  1.003  0.009 | 0.23  0.993  1.006  0.009
+    180     0.40  0.48  0.854  0.991  0.023 | 0.50  0.861  1.032  0.032
+    180     0.60  0.77  0.455  0.662  0.005 | 0.83  0.528  0.707  0.004
+    180     0.90  1.29  0.144  0.096  0.000 | 1.43  0.109  0.073  0.000
+    180     1.10  1.68  0.017  0.010  0.000 | 1.89  0.011  0.007  0.000
+
+(The head-sea roll, up to 0.03 k near the roll resonance, is the mesh's mirror
+asymmetry of warped panels, see bem.wigley_hull, amplified by the lightly damped roll;
+it is zero in exact arithmetic.) To compute them::
+
+    OMP_NUM_THREADS=1 nice python scripts/make_dd963_database.py --skip-zero --speed 4.72 --speed 6.4
 """
 
 from __future__ import annotations

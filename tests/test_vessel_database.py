@@ -303,6 +303,20 @@ def test_dd963_natural_periods(dd963):
     assert damped.max() < 0.5 * bare.max() and 1.0 < damped.max() < 15.0
 
 
+@pytest.mark.parametrize(("name", "speed"), [("dd963_wigley_u4.72", 4.72), ("dd963_wigley_u6.4", 6.4)])
+def test_dd963_forward_speed_files(name, speed):
+    db = packaged(name)
+    assert db.speed == speed and db.headings_deg.tolist() == [135.0, 180.0]
+    w, k = db.frequencies, db.frequencies**2 / db.g
+    rao = db.motion_rao(180.0, roll_damping=0.075)
+    i = int(np.argmin(np.abs(w - 0.2)))
+    assert 0.9 <= abs(rao[i, 2]) <= 1.1 and abs(np.degrees(np.angle(rao[i, 2]))) < 15
+    assert 0.85 <= abs(rao[i, 4]) / k[i] <= 1.15 and abs(np.degrees(np.angle(rao[i, 4])) + 90) < 15
+    assert np.all(np.abs(rao[w > 1.0, 2]) < 0.2)
+    # The same ship as the zero-speed file: its roll radius of gyration.
+    assert db.metadata["radii_of_gyration"][0] == pytest.approx(packaged().metadata["radii_of_gyration"][0])
+
+
 # ----------------------------------------------------------------------- BEM (optional)
 def test_missing_capytaine_says_how_to_install(monkeypatch):
     from ship_env.vessels import bem
@@ -409,3 +423,26 @@ def test_bem_wigley_geometry_and_arguments():
         bem.compute_database(hull, [0.5], [180.0])
     with pytest.raises(ValueError, match="frequencies must be positive"):
         bem.compute_database(hull, [0.5, 0.4], [180.0], vcg=0.0)
+
+
+@pytest.mark.bem
+def test_bem_forward_speed_bookkeeping():
+    pytest.importorskip("capytaine")
+    from ship_env.vessels import bem
+
+    hull = bem.box_barge(40.0, 10.0, 2.0, panel_size=2.0)
+    still = bem.compute_database(hull, [0.5, 1.0], [180.0], vcg=0.0)
+    slow = bem.compute_database(hull, [0.5, 1.0], [180.0], vcg=0.0, speed=1e-4)
+    # A vanishing speed gives the zero-speed data back (same frequencies, same conjugation).
+    for key in ("added_mass", "radiation_damping", "excitation"):
+        a, b = getattr(slow, key), getattr(still, key)
+        assert np.allclose(a, b, rtol=1e-3, atol=1e-3 * np.abs(b).max()), key
+    assert slow.speed == 1e-4 and "forward speed" in slow.source
+    moving = bem.compute_database(hull, [0.5, 1.0], [180.0], vcg=0.0, speed=3.0)
+    # Heave-heave radiation has no m-term and, fore-aft symmetric, no net U d(phi)/dx pressure.
+    assert np.allclose(moving.added_mass[:, 2, 2], still.added_mass[:, 2, 2], rtol=1e-6)
+    # Pitch-heave coupling gets the U/w terms (as in strip theory): A35 != A53 at speed.
+    A = moving.added_mass
+    assert np.all(np.abs(A[:, 2, 4] - A[:, 4, 2]) > 1e-2 * np.sqrt(A[:, 2, 2] * A[:, 4, 4]))
+    rao = moving.motion_rao(180.0)
+    assert rao.shape == (2, 6) and np.all(np.isfinite(rao))

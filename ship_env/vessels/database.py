@@ -557,6 +557,9 @@ class HydroDatabase:
         path = Path(path)
         text = json.dumps(self.to_dict(significant_digits), separators=(",", ":"), allow_nan=False)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; give it the usual mode
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(text)
