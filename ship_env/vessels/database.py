@@ -32,13 +32,14 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ship_env.files import write_atomic
 
 __all__ = [
     "DOF_NAMES",
@@ -553,22 +554,12 @@ class HydroDatabase:
         return out
 
     def write_json(self, path: str | os.PathLike, *, significant_digits: int | None = None) -> Path:
-        """Write the plain JSON file atomically (temp file in the same folder, then os.replace)."""
+        """Write the plain JSON file atomically (:func:`ship_env.files.write_atomic`: a temp
+        file in the same folder, then os.replace), numbers rounded to ``significant_digits``
+        when given; returns the path."""
         path = Path(path)
         text = json.dumps(self.to_dict(significant_digits), separators=(",", ":"), allow_nan=False)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; give it the usual mode
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-                fh.write("\n")
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        write_atomic(path, (text + "\n").encode("utf-8"))
         return path
 
     @classmethod
