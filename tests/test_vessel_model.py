@@ -1,0 +1,104 @@
+"""Vessels from hydrodynamic data: the stable rational fits, the exact response and the model's statistics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ship_env.sea import SeaState, sea_filter
+from ship_env.vessels.database import packaged
+from ship_env.vessels.fit import fit_rational, minimum_phase
+from ship_env.vessels.readers import read_mss
+from ship_env.vessels.vessel import FIT_BAND, Vessel, VesselSize
+
+S175 = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "vessels" / "s175.mat"
+CASES = [(0.0, 180.0), (4.7244, 135.0), (6.4, 180.0), (4.7244, 90.0)]
+
+
+@pytest.fixture(scope="module")
+def dd963() -> Vessel:
+    return Vessel.from_database(packaged("dd963_wigley"), VesselSize(161.2, 16.76, 5.49), name="dd963")
+
+
+def test_fit_recovers_a_rational_response() -> None:
+    w = np.linspace(0.2, 2.0, 150)
+    s = 1j * w
+    H = (0.3 * s**2 - 0.5 * s + 1.0) / ((s**2 + 0.2 * s + 0.8) * (s**2 + 0.9 * s + 1.5))
+    fit = fit_rational(w, H, 4, numerator_order=2)
+    assert fit.error < 1e-8
+    assert np.all(fit.poles.real < 0)
+
+
+def test_unstable_poles_are_reflected() -> None:
+    """A response with right-half-plane poles gets a stable fit, and its error says it cannot match."""
+    w = np.linspace(0.2, 2.0, 150)
+    s = 1j * w
+    fit = fit_rational(w, 1.0 / (s**2 - 0.2 * s + 1.0), 2)
+    assert np.all(fit.poles.real < 0)
+    assert fit.error > 0.1          # a causal stable model cannot reproduce an unstable one's phase
+
+
+def test_minimum_phase_of_a_minimum_phase_system() -> None:
+    w = np.linspace(0.05, 4.0, 400)
+    H = 1.0 / ((1j * w) ** 2 + 0.4 * 1j * w + 1.0)
+    error = np.degrees(np.abs(minimum_phase(w, np.abs(H)) - np.unwrap(np.angle(H))))
+    assert np.max(error[w <= 1.2]) < 2.0 and np.max(error) < 5.5   # the truncation the docstring states
+
+
+def test_long_wave_limits_and_no_spurious_resonance(dd963: Vessel) -> None:
+    w = np.array([0.2, 1.0, 1.2, 1.5, 2.0])
+    x = dd963.exact_rao(w, 0.0, 180.0)
+    k = w**2 / 9.81
+    assert abs(x[0, 2]) == pytest.approx(1.0, abs=0.03) and abs(np.angle(x[0, 2], deg=True)) < 10
+    assert abs(x[0, 4]) / k[0] == pytest.approx(1.0, abs=0.05)
+    assert np.all(np.abs(x[1:, 2]) < 0.2)                 # heave does not ring in short waves
+
+
+def test_dd963_against_the_independent_bem(dd963: Vessel) -> None:
+    """Issue 10's table: a BEM code on the same hull, zero speed, head seas (25 % or 0.03)."""
+    w = np.array([0.2, 0.4, 0.6, 0.72, 0.9, 1.1])
+    heave = np.array([0.99, 0.84, 0.34, 0.10, 0.07, 0.03])
+    pitch_over_k = np.array([1.01, 0.92, 0.53, 0.21, 0.06, 0.02])
+    x = dd963.exact_rao(w, 0.0, 180.0)
+    k = w**2 / 9.81
+    for ours, ref in ((np.abs(x[:, 2]), heave), (np.abs(x[:, 4]) / k, pitch_over_k)):
+        assert np.all(np.abs(ours - ref) <= np.maximum(0.25 * ref, 0.03)), (ours, ref)
+
+
+@pytest.mark.parametrize("speed, heading", CASES)
+def test_fits_within_five_percent(dd963: Vessel, speed: float, heading: float) -> None:
+    model = dd963.model(SeaState.from_code(5), speed, heading)
+    for name in ("heave", "pitch", "roll"):
+        if name == "roll" and heading == 180.0:
+            continue                                       # no roll in head seas (1e-4 of the data's noise)
+        assert model.fit_error(name) < 0.05, (name, model.fit_error(name))
+    assert model.linear.is_stable()
+
+
+@pytest.mark.parametrize("code", [4, 5, 7])
+@pytest.mark.parametrize("speed, heading", CASES)
+def test_stationary_std_equals_the_spectral_integral(dd963: Vessel, code: int, speed: float, heading: float) -> None:
+    """The model's stationary std (Lyapunov) against the exact response through the true spectrum."""
+    sea = SeaState.from_code(code)
+    model = dd963.model(sea, speed, heading, sea_filter=sea_filter(sea, speed, heading, order=6))
+    model = model.with_deck_point(-50.0, 0.0, "point")
+    names = ["heave", "pitch", "roll", "point_z"]
+    w = np.linspace(0.1, 3.0, 6000)
+    exact = np.sqrt(np.trapezoid(np.abs(model.motion_rao(w, names)) ** 2 * sea.spectrum(w)[:, None], w, axis=0))
+    ours = model.linear.output_std(names)
+    for name, a, b in zip(names, ours, exact):
+        if b > 1e-3 * exact.max():
+            assert a == pytest.approx(b, rel=0.03), name
+
+
+@pytest.mark.skipif(not S175.exists(), reason="the MSS S-175 data in shared/ is absent")
+def test_s175_from_mss_data() -> None:
+    vessel = Vessel.from_database(read_mss(S175), VesselSize(175.0, 25.4, 9.5), name="s175")
+    report = vessel.fit_report(0.0, 180.0)
+    assert report["long_wave"]["heave_rao"] == pytest.approx(1.0, abs=0.03)
+    assert report["fit_error_pct"]["roll"] is None          # no roll in head seas
+    assert all(err < 5.0 for err in report["fit_error_pct"].values() if err is not None)
+    assert 15.0 < report["natural_periods_s"]["roll"] < 25.0    # S-175 roll about 20 s (GM 0.996 m)
+    assert FIT_BAND[0] < 2 * np.pi / report["natural_periods_s"]["heave"] < FIT_BAND[1]
