@@ -40,3 +40,30 @@ bench: install
 
 clean:
 	rm -rf $(VENV) results .pytest_cache
+
+# The docs site (docs/, Sphinx; the docs extra): make docs builds docs/_build/html with
+# warnings as errors, make doctest runs the examples of the pages and the docstrings,
+# make docs-figures regenerates the figures and tables the pages show (scripts/docs_figures.py,
+# about ten minutes). make test builds the site too (tests/test_docs.py), so it needs the extra.
+DOCS_STAMP   := $(VENV)/.docs-installed
+SPHINX_BUILD := MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m sphinx -W --keep-going -q -d docs/_build/doctrees
+
+.PHONY: docs doctest docs-figures docs-install
+
+docs-install: $(DOCS_STAMP)
+
+$(DOCS_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install -q -e ".[docs]"
+	touch $(DOCS_STAMP)
+
+test test-fast: $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(SPHINX_BUILD) -b html docs docs/_build/html
+	@echo "docs: open docs/_build/html/index.html"
+
+doctest: $(DOCS_STAMP)
+	$(SPHINX_BUILD) -b doctest docs docs/_build/doctest
+
+docs-figures: install
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python scripts/docs_figures.py
