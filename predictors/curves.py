@@ -80,18 +80,27 @@ def monte_carlo_error_pct(truth_outputs: np.ndarray, forecasts: np.ndarray,
                           ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Empirical rms forecast error in % of the empirical rms of the truth.
 
-    truth_outputs : (N, T, k) true outputs at steps 0..T-1 of N independent records.
-    forecasts : (N, T, H, k) forecast means *made* at step t (from data up to t)
-        for step t + horizon_steps[h].
-    horizon_steps : (H,) horizons in samples, integers >= 0, each < T - skip.
-    skip : steps to discard at the start (the filter transient); both the error
+    Parameters
+    ----------
+    truth_outputs : (N, T, k)
+        True outputs at steps 0..T-1 of N independent records.
+    forecasts : (N, T, H, k)
+        Forecast means *made* at step t (from data up to t) for step
+        t + horizon_steps[h].
+    horizon_steps : (H,)
+        Horizons in samples, integers >= 0, each < T - skip.
+    skip
+        Steps to discard at the start (the filter transient); both the error
         and the reference rms use steps >= skip only.
-    return_stderr : also return the standard error of each percentage, from the
-        spread across the N records (independent, unlike samples within one
-        record) by the delta method; needs N >= 2.
+    return_stderr
+        Also return the standard error of each percentage, from the spread
+        across the N records (independent, unlike samples within one record)
+        by the delta method; needs N >= 2.
 
-    Returns (H, k), and the (H, k) standard errors if asked. The rms is taken
-    about zero, as the papers do for zero-mean motions.
+    Returns
+    -------
+    (H, k) array, and the (H, k) standard errors if asked
+        The rms is taken about zero, as the papers do for zero-mean motions.
     """
     truth = np.asarray(truth_outputs, dtype=float)
     fc = np.asarray(forecasts, dtype=float)

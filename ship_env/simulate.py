@@ -623,11 +623,13 @@ class MeasurementModel:
     Defaults follow Triantafyllou & Athans (1981): structural vibration "as much as
     0.5 ft in amplitude" (0.15 m) "with frequency content close to 12 rad/s". Per
     channel kind, a scalar ``vibration_amplitude`` A (m) means:
+
     - length channels (heave, sway, ``*_z``): A m;
     - angles (pitch, roll, yaw): A / ``vibration_lever_arm`` rad -- the rotation that
       moves a point one lever arm away (default 80 m, about half the DD-963's 161 m)
       by A; 0.15 m gives 1.9 mrad (0.11 deg);
     - velocities and rates: the derivative's amplitude, times ``vibration_frequency``.
+
     A sequence gives per-channel amplitudes in each channel's own units instead.
 
     ``white_std``: None for the per-kind defaults in :data:`DEFAULT_WHITE_STD`; a

@@ -71,6 +71,10 @@ _BLOCK = 256
 class DeckMotion:
     """N envs' deck motion: truth, noisy measurements, filter forecasts. See the module doc.
 
+    Call :meth:`reset` (all envs) before the first :meth:`step`. Beyond the contract:
+    ``step(active)`` leaves idle envs untouched (next-step autoreset), and
+    ``SeaRange.resolution`` sets the grid random seas are rounded to (for the cache).
+
     Parameters
     ----------
     config
@@ -78,22 +82,27 @@ class DeckMotion:
     n_envs
         N >= 1.
 
-    Call :meth:`reset` (all envs) before the first :meth:`step`. Beyond the contract:
-    ``step(active)`` leaves idle envs untouched (next-step autoreset), and
-    ``SeaRange.resolution`` sets the grid random seas are rounded to (for the cache).
-
-    Attributes (views, overwritten by later steps; N envs, H horizons, m channels):
-        true_now: (N, 4) true QUANTITIES now: m, m/s, rad, rad.
-        measured_now: (N, m) noisy measurements now, in the channels' units.
-        forecast_mean: (N, H, 4) forecast of QUANTITIES at each horizon
-            (kalman: filter; adaptive: the bank's mixture; oracle: the true future;
-            none: zeros).
-        forecast_std: (N, H, 4) its error std (kalman: Riccati theory, fixed per episode;
-            adaptive: the mixture's, every step; else zeros).
-        true_future: (N, H, 4) the true QUANTITIES at now + horizons.
-        previous_true: (N, 4) the true QUANTITIES one step before now (after a step).
-        sea_params: (N, 4) hs m, peak_period s, heading deg, speed m/s.
-        motion_std: (N, 4) stationary std of QUANTITIES in the episode's sea.
+    Attributes
+    ----------
+    true_now : (N, 4)
+        True QUANTITIES now: m, m/s, rad, rad. Like every attribute here, a view that
+        later steps overwrite (N envs, H horizons, m channels).
+    measured_now : (N, m)
+        Noisy measurements now, in the channels' units.
+    forecast_mean : (N, H, 4)
+        Forecast of QUANTITIES at each horizon (kalman: filter; adaptive: the bank's
+        mixture; oracle: the true future; none: zeros).
+    forecast_std : (N, H, 4)
+        Its error std (kalman: Riccati theory, fixed per episode; adaptive: the
+        mixture's, every step; else zeros).
+    true_future : (N, H, 4)
+        The true QUANTITIES at now + horizons.
+    previous_true : (N, 4)
+        The true QUANTITIES one step before now (after a step).
+    sea_params : (N, 4)
+        hs m, peak_period s, heading deg, speed m/s.
+    motion_std : (N, 4)
+        Stationary std of QUANTITIES in the episode's sea.
     """
 
     QUANTITIES = ("z", "vz", "roll", "pitch")

@@ -11,7 +11,7 @@ docs/semisub.md shows the predictability.
 
 Slender-member (Morison / Froude-Krylov) strip estimates, deep water, per unit wave
 amplitude, k = w^2/g, E(x, y) = exp(-i k (x cos b + y sin b)) the wave phase at (x, y)
-relative to G, members listed in :class:`SemiSubParticulars`:
+relative to G, members listed in :class:`SemiSubParticulars`::
 
     F3 = sum_columns rho g A_c e^{-k h} E  -  w^2 rho (1 + Ca) A_p e^{-k d} sum_pontoons int E dx
          + i w b e^{-k d} sum_pontoons int E dx                      (linearised drag)
