@@ -102,3 +102,41 @@ def test_s175_from_mss_data() -> None:
     assert all(err < 5.0 for err in report["fit_error_pct"].values() if err is not None)
     assert 15.0 < report["natural_periods_s"]["roll"] < 25.0    # S-175 roll about 20 s (GM 0.996 m)
     assert FIT_BAND[0] < 2 * np.pi / report["natural_periods_s"]["heave"] < FIT_BAND[1]
+
+
+# ------------------------------------------------------------ in the motion core
+def test_motion_core_runs_every_preset_and_names_bad_ones() -> None:
+    from ship_env.motion import DeckMotion, MotionConfig
+
+    for vessel in ("dd963", "s175", "dd963-papers"):
+        motion = DeckMotion(MotionConfig(vessel=vessel, horizons=(1.0, 5.0)), 2)
+        motion.reset([np.random.default_rng(i) for i in range(2)])
+        motion.step()
+        assert np.all(np.isfinite(motion.forecast_mean)) and np.all(motion.motion_std > 0)
+    with pytest.raises(ValueError, match=r"vessel = 'nope' is not valid; choose one of \['dd963'"):
+        MotionConfig(vessel="nope")
+    with pytest.raises(ValueError, match="no such file"):
+        MotionConfig(vessel="missing.json")
+    with pytest.raises(ValueError, match="vessel = 'dd963' is not valid with hook_on = 'semisub'"):
+        MotionConfig(vessel="dd963", hook_on="semisub", speed=0.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("truth", ["state-space", "spectral"])
+def test_long_record_variance_is_the_spectral_integral(dd963: Vessel, truth: str) -> None:
+    """Deck-point z of a long simulated record (both truths) against the exact response's integral."""
+    from ship_env.motion import DeckMotion, MotionConfig
+
+    sea = SeaState.from_code(5)
+    config = MotionConfig(vessel="dd963", sea=sea, truth=truth, horizons=(1.0,), predictor="none")
+    motion = DeckMotion(config, 8)
+    motion.reset([np.random.default_rng(100 + i) for i in range(8)])
+    z = np.empty((6000, 8))
+    for t in range(z.shape[0]):                      # 600 s per env, 8 envs
+        motion.step()
+        z[t] = motion.true_now[:, 0]
+    model = dd963.model(sea, config.speed, config.heading).with_deck_point(*config.point, "point")
+    w = np.linspace(0.1, 3.0, 6000)
+    exact = float(np.sqrt(np.trapezoid(np.abs(model.motion_rao(w, ["point_z"])[:, 0]) ** 2 * sea.spectrum(w), w)))
+    # 4800 s of record at a 8-10 s period: the std's sampling error is about 1.5 %.
+    assert z.std() == pytest.approx(exact, rel=0.05)

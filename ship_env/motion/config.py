@@ -16,6 +16,7 @@ from ship_env.sea import SeaState
 from ship_env.sea.state import HS_RANGE, PEAK_PERIOD_RANGE
 from ship_env.vessels.dd963 import SPEED_RANGE
 from ship_env.vessels.particulars import FLIGHT_DECK_SPOT
+from ship_env.vessels.presets import check_vessel
 
 __all__ = ["SeaRange", "MotionConfig"]
 
@@ -148,6 +149,9 @@ class MotionConfig:
         wave heading relative to the rig, deg, [0, 360); None = ``heading``
         (the two vessels parallel). With a sea_range's heading range it must be
         None: one fixed rig heading would turn the mooring with every sea.
+    vessel
+        a preset name or a vessel file (:mod:`ship_env.vessels.presets`: "dd963" from
+        BEM data, "dd963-papers" the papers' model, "s175", "semisub") or a path.
     """
 
     sea: SeaState | None = None
@@ -166,9 +170,11 @@ class MotionConfig:
     hook_on: str = "fixed"
     hook_point: tuple[float, float] = (0.0, -45.0)
     rig_heading: float | None = None
+    vessel: str = "dd963-papers"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
+        set_(self, "vessel", check_vessel(self.vessel))
         set_(self, "sea", SeaState.papers() if self.sea is None else self.sea)
         set_(self, "nominal_sea", SeaState.papers() if self.nominal_sea is None else self.nominal_sea)
         for name in ("sea", "nominal_sea"):
@@ -207,6 +213,9 @@ class MotionConfig:
             set_(self, "rig_heading", rig)
         if self.hook_on == "fixed":
             return
+        if self.vessel != "dd963-papers":
+            raise ValueError(f"vessel = {self.vessel!r} is not valid with hook_on = 'semisub': the ship-rig model "
+                             "is built on the papers' DD-963; use vessel='dd963-papers'")
         # The joint model puts both hulls in one encounter frame: the rig's (zero speed).
         speeds = self.sea_range.speed if self.sea_range is not None else (self.speed, self.speed)
         if speeds != (0.0, 0.0):

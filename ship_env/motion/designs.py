@@ -22,6 +22,9 @@ from ship_env.motion.config import MotionConfig
 from ship_env.sea import SeaState
 from ship_env.simulate import MeasurementModel, StateSpaceTruth
 from ship_env.statespace import LinearModel, psd_factor
+from ship_env.vessels.dd963 import six_dof_model
+from ship_env.vessels.presets import vessel_model
+from ship_env.vessels.relative import relative_motion_model
 
 #: Name given to the task point's outputs in the vessel model ("point_z", "point_vz").
 _POINT = "point"
@@ -43,22 +46,20 @@ _WARMUP_MAX = 5000
 def _vessel_model(sea: SeaState, speed: float, heading: float, config: MotionConfig) -> Any:
     """The vessel model in this sea with the task point's outputs ("point_z", "point_vz") added.
 
-    hook_on "fixed": the DD-963 six-DOF model, ``minimal=True`` (the same transfer
+    hook_on "fixed": the config's vessel (:mod:`ship_env.vessels.presets`); for
+    "dd963-papers" the DD-963 six-DOF model with ``minimal=True`` (the same transfer
     function with shared low-pass poles: 21 states instead of 25 in bow seas, so every
     per-step product is ~30 % smaller). "semisub": ship and rig in one sea, the point's
     outputs relative to the hook (vessels.relative; 0.7-4 s to build, hence the cache).
     """
-    # The vessel layer imports the sea layer; import late.
     x, y = config.point
     if config.hook_on == "semisub":
-        from ship_env.vessels.relative import relative_motion_model
-
         rig_heading = heading if config.rig_heading is None else config.rig_heading
         return relative_motion_model(sea, rig_heading, ship_heading=heading, hook=config.hook_point,
                                      spot=(x, y), ship_speed=speed, name=_POINT)
-    from ship_env.vessels import six_dof_model
-
-    return six_dof_model(sea, speed, heading, minimal=True).with_deck_point(x, y, _POINT)
+    if config.vessel == "dd963-papers":
+        return six_dof_model(sea, speed, heading, minimal=True).with_deck_point(x, y, _POINT)
+    return vessel_model(config.vessel, sea, speed, heading).with_deck_point(x, y, _POINT)
 
 
 def _point_names() -> tuple[str, ...]:
@@ -141,7 +142,7 @@ class DesignCache:
 
     def __init__(self, config: MotionConfig) -> None:
         self.config = config
-        self.key = (config.dt, config.point, config.measured, config.noise_scale,
+        self.key = (config.vessel, config.dt, config.point, config.measured, config.noise_scale,
                     config.horizons, config.predictor, config.hook_on, config.hook_point, config.rig_heading)
         self.outputs = _point_names() + config.model_measured
         base = MeasurementModel(config.measured, dt=config.dt).noise_covariance(config.dt)

@@ -106,6 +106,16 @@ class SemiSubParticulars:
     rho: float = 1025.0
     g: float = 9.81
 
+    @property
+    def length(self) -> float:
+        """Overall length, m (the pontoons'): what deck-point checks need, as a ship's L."""
+        return self.pontoon_length
+
+    @property
+    def beam(self) -> float:
+        """Overall beam, m (pontoon centres' spacing plus one diameter)."""
+        return self.pontoon_spacing + self.pontoon_diameter
+
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             if f.name == "name":
