@@ -12,7 +12,7 @@ sea's valid ranges from :mod:`ship_env.sea.state`, the ship's speeds from
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -234,7 +234,7 @@ class TaskConfig:
         return tuple(f.name for f in fields(cls))
 
     @classmethod
-    def from_kwargs(cls, env_id: str, kwargs: Mapping[str, Any]) -> "TaskConfig":
+    def from_kwargs(cls, env_id: str, kwargs: Mapping[str, Any], also: Sequence[str] = ()) -> "TaskConfig":
         """Build the config, naming the env and the valid keywords when one is unknown.
 
         Parameters
@@ -243,6 +243,8 @@ class TaskConfig:
             The Gymnasium id, for the error message.
         kwargs
             The env's keywords.
+        also
+            The constructor's own keywords (``render_mode``, ...), listed among the valid ones.
 
         Returns
         -------
@@ -252,10 +254,14 @@ class TaskConfig:
         Raises
         ------
         TypeError
-            If a keyword is unknown (the message lists the valid ones).
+            If a keyword is unknown. The message has Python's own wording, ``got an
+            unexpected keyword argument 'NAME'`` (clients such as TorchRL's GymEnv retry
+            without a keyword only on that wording), then lists the valid keywords.
         """
-        valid = set(cls.keywords())
+        valid = set(cls.keywords()) | set(also)
         unknown = sorted(set(kwargs) - valid)
         if unknown:
-            raise TypeError(f"{env_id}: unknown keyword(s) {unknown}; valid keywords: {sorted(valid)}")
+            more = f" (also unknown: {', '.join(map(repr, unknown[1:]))})" if len(unknown) > 1 else ""
+            raise TypeError(f"{env_id}: got an unexpected keyword argument {unknown[0]!r}{more}; "
+                            f"valid keywords: {sorted(valid)}")
         return cls(**kwargs)
