@@ -21,7 +21,10 @@ def hyperparams_for(algo: str, n_timesteps: float = 2e5) -> dict[str, dict[str, 
     common = {"policy": "MlpPolicy", "n_timesteps": float(n_timesteps),
               # rl_zoo3 wraps each env in a DummyVecEnv of single envs: fewer than
               # ship-env train's 32 batched envs keep its Python loop affordable.
-              "n_envs": 8 if algo == "ppo" else 1}
+              "n_envs": 8 if algo == "ppo" else 1,
+              # Outside TimeLimit: a timed-out episode's info says is_success False, so the
+              # Zoo's success rates (EvalCallback, enjoy) count timeouts as failures.
+              "env_wrapper": "ship_env.envs.gym.TimeoutInfo"}
     out = {}
     for env in ENVS:
         params = dict(HYPERPARAMS[algo])

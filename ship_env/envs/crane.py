@@ -308,11 +308,11 @@ _DOC = f"""
     `relative_velocity` (m/s, closing at the judged instant: re-contact or set-down
     contact; for a clean lift the lift-off, where it is negative), `deck_velocity`
     (semisub: the deck's velocity relative to the hook),
-    `deck_roll_deg`, `deck_pitch_deg`, `success`, `failure_reason` ('' /
-    're_contact' / e.g. 'relative_velocity'), `excess`; every step `time_waited`,
-    `committed`, `contact`; at reset the sea (`hs`, `peak_period`, `heading`, `speed`).
-    A truncated episode's `info`: `success` False, `failure_reason` 'timeout' (as
-    ShipLanding-v0).
+    `deck_roll_deg`, `deck_pitch_deg`, `success` (and `is_success`, the same),
+    `failure_reason` ('' / 're_contact' / e.g. 'relative_velocity'), `excess`; every step
+    `time_waited`, `committed`, `contact`; at reset and every step the episode's sea
+    (`hs`, `peak_period`, `heading`, `speed`). A truncated episode's `info`: `success` and
+    `is_success` False, `failure_reason` 'timeout' (as ShipLanding-v0).
 
     ## Arguments
 

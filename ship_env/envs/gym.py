@@ -22,7 +22,7 @@ from gymnasium.vector.utils import batch_space
 
 from ship_env.checks import check_choice, check_count
 from ship_env.envs.config import TaskConfig
-from ship_env.envs.task import END_KEYS, PLAIN_INTS, one_env_step
+from ship_env.envs.task import END_KEYS, PLAIN_INTS, SEA_KEYS, one_env_step
 
 if TYPE_CHECKING:
     from ship_env.envs.task import BatchedTask
@@ -38,6 +38,11 @@ VECTOR_ARGUMENT_ROWS = """\
     | `num_envs` | 1 | - | vector env only: number of environments, >= 1 |
     | `max_episode_steps` | None (make_vec: 600) | steps | vector env only: truncation (the waiting limit), counted per env |
     | `autoreset_mode` | AutoresetMode.NEXT_STEP | - | vector env only: NEXT_STEP, SAME_STEP (as SB3 needs) or DISABLED |"""
+
+_SEA_MASK_KEYS = tuple((k, f"_{k}") for k in SEA_KEYS)
+
+#: The vector env constructor's own keywords (besides the config's), for the unknown-keyword message.
+_VECTOR_KEYWORDS = ("num_envs", "max_episode_steps", "autoreset_mode", "render_mode")
 
 
 def vectorized_section(env_id: str, obs_size: int) -> str:
@@ -75,10 +80,10 @@ def vector_doc(env_id: str, single_name: str, doc: str) -> str:
             f"as {single_name}; extra arguments: `num_envs`, `max_episode_steps` (truncation, counted per "
             "env), `autoreset_mode` (AutoresetMode.NEXT_STEP default, SAME_STEP, DISABLED).\n" + doc)
 
-#: The end keys a truncated episode (the waiting limit) carries too: success False and
-#: failure_reason "timeout", so success rates (SB3's EvalCallback, the benchmark) count
-#: timeouts as failures instead of dropping them.
-TIMEOUT_KEYS = ("success", "failure_reason")
+#: The end keys a truncated episode (the waiting limit) carries too: success (and
+#: is_success) False and failure_reason "timeout", so success rates (SB3's EvalCallback,
+#: the benchmark) count timeouts as failures instead of dropping them.
+TIMEOUT_KEYS = ("success", "is_success", "failure_reason")
 TIMEOUT_REASON = "timeout"
 
 
@@ -95,19 +100,50 @@ def with_timeouts(arrays: dict[str, np.ndarray], timeout: np.ndarray) -> dict[st
     Returns
     -------
     dict
-        ``arrays`` with success False and failure_reason "timeout" where ``timeout``
-        (failure_reason of object dtype, as the contact verdict's).
+        ``arrays`` with success and is_success False and failure_reason "timeout" where
+        ``timeout`` (failure_reason of object dtype, as the contact verdict's).
     """
     n = timeout.shape[0]
     success = np.asarray(arrays.get("success", np.zeros(n, dtype=bool)), dtype=bool) & ~timeout
     reason = np.array(arrays.get("failure_reason", np.full(n, "", dtype=object)), dtype=object)
     reason[timeout] = TIMEOUT_REASON
-    return {**arrays, "success": success, "failure_reason": reason}
+    return {**arrays, "success": success, "is_success": success.copy(), "failure_reason": reason}
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _check_seed(name: str, value: Any, valid: str) -> int:
+    """A seed as a Python int >= 0; TypeError or ValueError naming ``name``, the value and ``valid``."""
+    if not _is_int(value):
+        raise TypeError(f"{name} = {value!r} has the wrong type ({type(value).__name__}); valid: {valid}")
+    if value < 0:
+        raise ValueError(f"{name} = {value!r} is outside the valid range [0, inf); valid: {valid}")
+    return int(value)
+
+
+def _merge_info(info: dict[str, Any], more: dict[str, np.ndarray]) -> None:
+    """Add the masked info ``more`` (key -> (N,) values, '_key' -> mask) to ``info`` in
+    place, as Gymnasium's ``VectorEnv._add_info`` does: a key in both keeps each env's
+    value where its mask is set, and the masks are or-ed."""
+    for k, v in more.items():
+        if k.startswith("_"):
+            continue
+        mask = more[f"_{k}"]
+        if k in info:
+            old = info[k]
+            dtype = object if object in (old.dtype, v.dtype) else np.result_type(old, v)
+            merged = np.array(old, dtype=dtype)
+            merged[mask] = v[mask]
+            info[k], info[f"_{k}"] = merged, info[f"_{k}"] | mask
+        else:
+            info[k], info[f"_{k}"] = v, mask
 
 
 class TimeoutInfo(gym.Wrapper):
-    """Puts success=False, failure_reason="timeout" into the info of a step that the
-    TimeLimit wrapper (inside this one) truncated and the task did not terminate.
+    """Puts success=False, is_success=False, failure_reason="timeout" into the info of a
+    step that the TimeLimit wrapper (inside this one) truncated and the task did not terminate.
 
     The env itself cannot see the truncation (Gymnasium's TimeLimit sits outside it), so
     this wrapper goes on top of TimeLimit, e.g. registered as an additional wrapper:
@@ -118,7 +154,7 @@ class TimeoutInfo(gym.Wrapper):
     def step(self, action: Any):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if truncated and not terminated:
-            info = {**info, "success": False, "failure_reason": TIMEOUT_REASON}
+            info = {**info, "success": False, "is_success": False, "failure_reason": TIMEOUT_REASON}
         return obs, reward, terminated, truncated, info
 
 
@@ -175,7 +211,7 @@ class TaskEnv(_LayoutAccess, gym.Env):
         if render_mode is not None:
             check_choice("render_mode", render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
-        self.config = self.config_class.from_kwargs(self.task_class.env_id, kwargs)
+        self.config = self.config_class.from_kwargs(self.task_class.env_id, kwargs, also=("render_mode",))
         self.task = self.task_class(self.config, 1)
         self.observation_space = self.task.layout.space()
         self.action_space = self.task.action_space()
@@ -187,12 +223,16 @@ class TaskEnv(_LayoutAccess, gym.Env):
             self.task.enable_history()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:  # Gymnasium's own check raises its generic Error
+            seed = _check_seed("seed", seed, "an int >= 0 or None")
         super().reset(seed=seed)
         if options:
             raise ValueError(f"{self.task_class.env_id}: reset options are not supported, got {sorted(options)}")
         self.task.reset([self.np_random])
         self._needs_reset = False
-        info = {k: float(v[0]) for k, v in self.task.sea_info().items()}
+        # The episode's sea, in the reset's info and in every step's (see TaskVectorEnv.step).
+        self._sea = {k: float(v[0]) for k, v in self.task.sea_info().items()}
+        info = dict(self._sea)
         if self.render_mode == "human":
             self.render()
         return self.task.observe_one(), info
@@ -205,6 +245,7 @@ class TaskEnv(_LayoutAccess, gym.Env):
             reward, done, info = task.wait_one()  # the common step, in floats
         else:
             reward, done, info = one_env_step(*task.step(task.single_action(action)))
+        info.update(self._sea)
         self._needs_reset = done
         if self.render_mode == "human":
             self.render()
@@ -243,7 +284,7 @@ class TaskVectorEnv(_LayoutAccess, VectorEnv):
         except ValueError:
             raise ValueError(f"autoreset_mode = {autoreset_mode!r} is not valid; choose one of "
                              f"{[m.value for m in AutoresetMode]}") from None
-        self.config = self.config_class.from_kwargs(self.task_class.env_id, kwargs)
+        self.config = self.config_class.from_kwargs(self.task_class.env_id, kwargs, also=_VECTOR_KEYWORDS)
         self.task = self.task_class(self.config, num_envs)
         self.num_envs = self.task.n
         self.max_episode_steps = max_episode_steps
@@ -262,14 +303,19 @@ class TaskVectorEnv(_LayoutAccess, VectorEnv):
             self.task.enable_history()
 
     def _seed(self, seed: int | Sequence[int | None] | None) -> None:
+        n = self.num_envs
+        valid = f"an int >= 0, None, or a sequence of num_envs = {n} ints >= 0 or Nones"
         if seed is None:
-            seeds: list[int | None] = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            seeds = [int(seed) + i for i in range(self.num_envs)]  # SyncVectorEnv's convention
+            seeds: list[int | None] = [None] * n
+        elif _is_int(seed):
+            first = _check_seed("seed", seed, valid)
+            seeds = [first + i for i in range(n)]  # SyncVectorEnv's convention
+        elif isinstance(seed, (Sequence, np.ndarray)) and not isinstance(seed, (str, bytes)):
+            seeds = [None if s is None else _check_seed(f"seed[{i}]", s, valid) for i, s in enumerate(seed)]
+            if len(seeds) != n:
+                raise ValueError(f"seed: a sequence of seeds must have num_envs = {n} entries, got {len(seeds)}")
         else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed: a list of seeds must have num_envs = {self.num_envs} entries, got {len(seeds)}")
+            raise TypeError(f"seed = {seed!r} has the wrong type ({type(seed).__name__}); valid: {valid}")
         for i, s in enumerate(seeds):
             # None keeps an env's generator, as gym.Env.reset(seed=None) does.
             if s is not None or self._rngs[i] is None:
@@ -323,22 +369,32 @@ class TaskVectorEnv(_LayoutAccess, VectorEnv):
         if timeout.any():
             info_arrays = with_timeouts(info_arrays, timeout)
         judged = terminated | timeout  # envs whose info carries success / failure_reason
-        info = self._step_info(info_arrays, active, terminated, judged)
+        same_step_reset = self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any()
+        # SyncVectorEnv's layout: with a same-step reset, the top level holds the step's
+        # info of the envs that go on and the reset's info of those that ended; the ended
+        # envs' last step goes under final_info (with final_obs).
+        stepped = active & ~ended if same_step_reset else active
+        info = self._step_info(info_arrays, stepped, terminated, judged)
+        # Every step's info carries the episode's sea, as the reset's does: the keys are then
+        # the same on every call (TorchRL's info reader infers them once) and final_info
+        # tells which sea an episode had. (No step key is a sea key: a plain update.)
+        info.update(self._sea_info(stepped))
         if not everyone:  # next-step autoreset: these envs spent this step resetting
             self.task.reset(self._rngs, resetting)
             self._steps[resetting] = 0
-            info.update(self._masked_info(self.task.sea_info(), resetting))
+            _merge_info(info, self._masked_info(self.task.sea_info(), resetting))
         obs = self.task.observe()
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
+        if same_step_reset:
             final_obs = np.full(n, None, dtype=object)  # Gymnasium's convention: per-env objects
             for i in np.flatnonzero(ended):  # only the few envs that ended this step
                 final_obs[i] = obs[i]
             info["final_obs"] = final_obs
             info["_final_obs"] = ended.copy()
-            info["final_info"] = self._step_info(info_arrays, ended, terminated, judged)
+            info["final_info"] = {**self._step_info(info_arrays, ended, terminated, judged), **self._sea_info(ended)}
             info["_final_info"] = ended.copy()
             self.task.reset(self._rngs, ended)
             self._steps[ended] = 0
+            _merge_info(info, self._masked_info(self.task.sea_info(), ended))
             obs = self.task.observe()
             self._autoreset[:] = False
         else:
@@ -346,6 +402,19 @@ class TaskVectorEnv(_LayoutAccess, VectorEnv):
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, truncated, info
+
+    def _sea_info(self, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """The sea keys, masked to ``rows``, in two allocations (this runs every step):
+        fresh arrays, so a caller that writes into them (TorchRL shares their memory) changes
+        nothing here."""
+        values = self.task.sea_rows()
+        masks = np.empty(values.shape, dtype=bool)
+        masks[:] = rows
+        out: dict[str, np.ndarray] = {}
+        for j, (key, mask_key) in enumerate(_SEA_MASK_KEYS):
+            out[key] = values[j]
+            out[mask_key] = masks[j]
+        return out
 
     @staticmethod
     def _masked_info(values: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, np.ndarray]:

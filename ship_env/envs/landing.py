@@ -173,14 +173,14 @@ _DOC = f"""
 
     Terminated at touchdown (the spot reaches the aircraft's wheels, whether descending
     or hovering). Truncated at the waiting limit: `max_episode_steps` = 600 (60 s at
-    dt = 0.1 s) as registered; a truncated episode's `info` says `success` False,
-    `failure_reason` 'timeout' (vector env and SB3 adapter; the single env behind
-    `TimeLimit` needs the `ship_env.envs.gym.TimeoutInfo` wrapper). `info` at touchdown:
-    `relative_velocity` (m/s, closing, + = approaching), `deck_velocity` (m/s),
-    `deck_roll_deg`, `deck_pitch_deg`, `success`, `failure_reason` ('' if safe, else
-    e.g. 'relative_velocity+roll'), `excess`; every step: `time_waited` (s),
-    `committed`, `contact`; at reset: the sea (`hs` m, `peak_period` s, `heading` deg,
-    `speed` m/s).
+    dt = 0.1 s) as registered; a truncated episode's `info` says `success` and
+    `is_success` False, `failure_reason` 'timeout' (vector env and SB3 adapter; the single
+    env behind `TimeLimit` needs the `ship_env.envs.gym.TimeoutInfo` wrapper). `info` at
+    touchdown: `relative_velocity` (m/s, closing, + = approaching), `deck_velocity` (m/s),
+    `deck_roll_deg`, `deck_pitch_deg`, `success` (and `is_success`, the same, for
+    stable-baselines3), `failure_reason` ('' if safe, else e.g. 'relative_velocity+roll'),
+    `excess`; every step: `time_waited` (s), `committed`, `contact`; at reset and every
+    step: the episode's sea (`hs` m, `peak_period` s, `heading` deg, `speed` m/s).
 
     ## Arguments
 

@@ -81,10 +81,13 @@ class SB3VecEnv(VecEnv):
         final_info = info.pop("final_info", {})
         info.pop("_final_obs", None)
         info.pop("_final_info", None)
+        # Same-step layout: the top level holds the reset's info for the envs that ended
+        # (SB3 keeps that in reset_infos, as DummyVecEnv does), their last step's under final_info.
         infos = _unbatch(info, self.num_envs)
         ends = _unbatch(final_info, self.num_envs)
         for i in np.flatnonzero(dones):  # only the envs that ended (SB3 wants per-env dicts)
-            infos[i].update(ends[i])
+            self.reset_infos[i] = infos[i]
+            infos[i] = ends[i]
             infos[i]["terminal_observation"] = final_obs[i]
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if "success" in ends[i]:

@@ -28,11 +28,15 @@ from ship_env.envs.observation import (
 )
 from ship_env.motion import DeckMotion
 
-__all__ = ["END_KEYS", "PLAIN_INTS", "BatchedTask", "DescentTask", "one_env_step"]
+__all__ = ["END_KEYS", "PLAIN_INTS", "SEA_KEYS", "BatchedTask", "DescentTask", "one_env_step"]
 
-#: Info keys that only mean something on the step an episode ends.
-END_KEYS = ("success", "failure_reason", "excess", "relative_velocity", "deck_velocity",
+#: Info keys that only mean something on the step an episode ends. ``is_success`` repeats
+#: ``success`` under the key stable-baselines3 (Monitor, EvalCallback) and RL Zoo read.
+END_KEYS = ("success", "is_success", "failure_reason", "excess", "relative_velocity", "deck_velocity",
             "deck_roll_deg", "deck_pitch_deg")
+
+#: The info keys of the episode's sea (m, s, deg, m/s), in the reset's info and every step's.
+SEA_KEYS = ("hs", "peak_period", "heading", "speed")
 
 #: Action types the single env's discrete fast path takes as they are.
 PLAIN_INTS = frozenset({int, np.int64, np.int32})
@@ -329,7 +333,7 @@ class BatchedTask:
             failed = ended & ~verdict.safe
             reward += np.where(success, cfg.success_reward, 0.0)
             reward -= np.where(failed, cfg.failure_penalty + cfg.excess_penalty * verdict.excess, 0.0)
-            info.update(success=success, failure_reason=np.where(ended, verdict.reason, ""),
+            info.update(success=success, is_success=success.copy(), failure_reason=np.where(ended, verdict.reason, ""),
                         excess=np.where(ended, verdict.excess, 0.0), **values)
         return reward, info
 
@@ -417,9 +421,12 @@ class BatchedTask:
 
     def sea_info(self) -> dict[str, np.ndarray]:
         """The episode's sea per env (hs m, peak_period s, heading deg, speed m/s)."""
-        sp = self.motion.sea_params
-        return {"hs": sp[:, 0].copy(), "peak_period": sp[:, 1].copy(),
-                "heading": sp[:, 2].copy(), "speed": sp[:, 3].copy()}
+        rows = self.sea_rows()
+        return dict(zip(SEA_KEYS, rows))
+
+    def sea_rows(self) -> np.ndarray:
+        """(4, N) a fresh copy of the episode's sea per env, one row per :data:`SEA_KEYS` entry."""
+        return self.motion.sea_params.T.copy()
 
     # -- render history (only kept when a render mode is set: it costs a copy per step)
     def enable_history(self) -> None:
