@@ -175,7 +175,8 @@ def test_agent_specs_and_errors(landing: TaskSpec) -> None:
 
 @pytest.mark.slow
 def test_rl_zoo_trains_on_our_env(tmp_path, python, child_env) -> None:
-    """The documented RL Zoo command, on a tiny budget; its model runs in the benchmark."""
+    """The documented RL Zoo commands, on a tiny budget: train, then rl_zoo3.enjoy replays
+    the model and prints a success rate (from is_success); the model runs in the benchmark."""
     import subprocess
 
     cmd = [python, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "ShipLanding-v0", "--gym-packages",
@@ -185,6 +186,11 @@ def test_rl_zoo_trains_on_our_env(tmp_path, python, child_env) -> None:
     assert done.returncode == 0, done.stderr[-2000:]
     model = tmp_path / "logs" / "ppo" / "ShipLanding-v0_1" / "ShipLanding-v0.zip"
     assert model.exists()
+    enjoy = [python, "-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env", "ShipLanding-v0", "--gym-packages",
+             "ship_env", "-f", str(tmp_path / "logs"), "--exp-id", "1", "--no-render", "-n", "300", "--seed", "0"]
+    done = subprocess.run(enjoy, cwd=tmp_path, env=child_env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Success rate:" in done.stdout and "Episodes" in done.stdout, done.stdout[-1000:]
     from agents import benchmark as bench
 
     result = bench.run_benchmark("ShipLanding-v0", bench.sea_grid((5,)), agents=(), models={"zoo": model},
