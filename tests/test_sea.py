@@ -122,7 +122,8 @@ def test_bad_sea_state(kwargs: dict, name: str) -> None:
 
 @pytest.mark.parametrize("code", [-1, 10, 2.5, True])
 def test_bad_code(code) -> None:
-    with pytest.raises(ValueError, match="code"):
+    # Named as users know it (the env's sea_state keyword, the CLI's --sea-state), not 'code'.
+    with pytest.raises(ValueError, match=r"^sea_state = .* valid sea states: integers 1\.\.9"):
         SeaState.from_code(code)
 
 

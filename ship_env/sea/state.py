@@ -58,6 +58,10 @@ SEA_STATE_TABLE: dict[int, tuple[float, float, str]] = {
     9: (16.0, 20.0, "phenomenal; table gives '>14 m', 16 m chosen"),
 }
 
+#: The sea states with waves, 1..9: what the motion models, the envs and the command
+#: line accept (the calm 0 has no spectrum to shape: see the module docstring).
+SEA_STATES: tuple[int, ...] = tuple(code for code, (hs, _, _) in SEA_STATE_TABLE.items() if hs > 0)
+
 
 @dataclass(frozen=True)
 class SeaState:
@@ -110,9 +114,16 @@ class SeaState:
     # ---------------------------------------------------------------- presets
     @classmethod
     def from_code(cls, code: int, shape: str = "bretschneider", gamma: float = 3.3) -> "SeaState":
-        """Preset for sea-state code 0-9 (see the module docstring for the table and its source)."""
+        """Preset for sea state ``code``, 0-9 (see the module docstring for the table and its source).
+
+        0 is the calm preset (no waves); the models need a sea state of :data:`SEA_STATES`
+        (1..9). A bad ``code`` raises ValueError naming it ``sea_state``, the name users
+        give it (the env's keyword, the command line's --sea-state).
+        """
         if isinstance(code, bool) or not isinstance(code, (int, np.integer)) or int(code) not in SEA_STATE_TABLE:
-            raise ValueError(f"code = {code!r} is not a sea-state code; valid: integers 0..9")
+            low, high = min(SEA_STATES), max(SEA_STATES)
+            raise ValueError(f"sea_state = {code!r} is not a sea state; valid sea states: integers {low}..{high} "
+                             f"(and 0 for a calm sea, which has no waves to model)")
         hs, peak_period, _ = SEA_STATE_TABLE[int(code)]
         return cls(hs=hs, peak_period=peak_period, shape=shape, gamma=gamma)
 
