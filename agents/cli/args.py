@@ -19,8 +19,9 @@ from typing import Any, Callable, Iterator
 
 __all__ = [
     "add_env_argument", "add_json_argument", "add_out_argument", "add_sea_arguments",
-    "check_noise", "emit_json", "finite_float", "number_list", "parse_channels", "positive_float", "positive_int",
-    "progress_bar", "sea_from_args", "sea_kwargs",
+    "check_noise", "emit_json", "finite_float", "number_list", "output_directory", "output_file", "parse_channels",
+    "positive_float", "positive_int", "progress_bar", "sea_from_args", "sea_kwargs", "sea_state", "sea_state_list",
+    "split_list",
 ]
 
 # --------------------------------------------------------------------------- argparse types
@@ -65,18 +66,71 @@ def positive_int(name: str) -> Callable[[str], int]:
     return parse
 
 
+def split_list(name: str, text: str, what: str, sep: str = ",") -> list[str]:
+    """The entries of option ``name``'s ``sep``-separated list ``text``, stripped.
+
+    Raises ValueError naming the option and the empty entry (``'4,,5'``, ``'4,5,'``,
+    ``''``): an empty entry is a typo, never dropped silently. ``what`` says what the
+    entries are, for the message (e.g. ``"whole numbers"``).
+    """
+    parts = [part.strip() for part in text.split(sep)]
+    for index, part in enumerate(parts, start=1):
+        if not part:
+            which = "the list is empty" if len(parts) == 1 else f"entry {index} of {len(parts)} is empty"
+            raise ValueError(f"{name} {text!r}: {which}; give {what} separated by single {sep!r}")
+    return parts
+
+
 def number_list(name: str, kind: type = float) -> Callable[[str], list]:
-    """argparse type for option ``name``: a comma list of numbers of ``kind`` (int or float)."""
+    """argparse type for option ``name``: a comma list of numbers of ``kind`` (int or float), no empty entry."""
     what = "whole numbers" if kind is int else "numbers"
 
     def parse(text: str) -> list:
         try:
-            values = [kind(p) for p in text.split(",") if p.strip()]
+            parts = split_list(name, text, what)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+        try:
+            return [kind(p) for p in parts]
         except ValueError:
             raise argparse.ArgumentTypeError(f"{name} must be a comma list of {what}, got {text!r}") from None
-        if not values:
-            raise argparse.ArgumentTypeError(f"{name} must list at least one value")
-        return values
+
+    return parse
+
+
+def _sea_state_range() -> tuple[int, int]:
+    """The sea states the command line accepts: ship_env.sea.state.SEA_STATES (1..9, no calm 0)."""
+    from ship_env.sea.state import SEA_STATES
+
+    return min(SEA_STATES), max(SEA_STATES)
+
+
+def _check_sea_state(name: str, text: str) -> int:
+    low, high = _sea_state_range()
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not low <= value <= high:
+        raise argparse.ArgumentTypeError(f"{name} must be a sea state {low}..{high} (0, a calm sea, has no waves "
+                                         f"to model), got {text!r}")
+    return value
+
+
+def sea_state(name: str) -> Callable[[str], int]:
+    """argparse type for option ``name``: a sea state 1..9 (the calm 0 is refused: no waves, no models)."""
+    return lambda text: _check_sea_state(name, text)
+
+
+def sea_state_list(name: str) -> Callable[[str], list[int]]:
+    """argparse type for option ``name``: a comma list of sea states 1..9, no empty entry."""
+    def parse(text: str) -> list[int]:
+        low, high = _sea_state_range()
+        try:
+            parts = split_list(name, text, f"sea states {low}..{high}")
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+        return [_check_sea_state(name, part) for part in parts]
 
     return parse
 
@@ -92,7 +146,7 @@ def add_sea_arguments(parser: argparse.ArgumentParser, defaults: dict[str, float
 
     defaults = defaults or {}
     group = parser.add_argument_group(f"sea (defaults: sea state {DEFAULT_SEA_STATE}, the papers' case)")
-    group.add_argument("--sea-state", type=int, default=None, metavar="CODE",
+    group.add_argument("--sea-state", type=sea_state("--sea-state"), default=None, metavar="CODE",
                        help=f"sea-state code 1-9 (sets Hs and peak period; default {DEFAULT_SEA_STATE})")
     group.add_argument("--hs", type=positive_float("--hs"), default=None, metavar="M",
                        help="significant wave height, m (overrides --sea-state)")
@@ -114,7 +168,8 @@ def add_out_argument(parser: argparse.ArgumentParser, files: str, default: str =
     """--out DIR: the directory a subcommand writes ``files`` to (None if not given).
 
     ``default`` is said after the help line, e.g. " (default results/NAME)", when the
-    subcommand writes somewhere without --out.
+    subcommand writes somewhere without --out. The subcommand writes the directory
+    through :func:`output_directory`.
     """
     parser.add_argument("--out", type=Path, default=None, metavar="DIR", help=f"write {files} here{default}")
 
@@ -168,10 +223,7 @@ def parse_channels(text: str) -> tuple[str, ...] | None:
     """--measure: 'full-state' -> None, else a comma list of channel names."""
     if text.strip() == "full-state":
         return None
-    channels = tuple(part.strip() for part in text.split(",") if part.strip())
-    if not channels:
-        raise ValueError(f"--measure must be 'full-state' or a comma list of channels, got {text!r}")
-    return channels
+    return tuple(split_list("--measure", text, "'full-state' or channel names"))
 
 
 def check_noise(noise: float | None) -> float | None:
@@ -182,6 +234,30 @@ def check_noise(noise: float | None) -> float | None:
 
 
 # --------------------------------------------------------------------------- output
+
+def output_directory(path: Path | None, owned: tuple[str, ...], option: str = "--out"):
+    """The set of files a subcommand writes to the directory ``path`` (from ``option``).
+
+    ``with output_directory(args.out, OWNED) as tmp:`` checks the location at once
+    (ValueError naming the option: exit 2 before any work), yields a fresh directory
+    beside it to write the set into, and swaps it in as a whole when the block ends
+    (``ship_env.files.atomic_directory``; ``owned`` are the set's file names, globs
+    allowed: other files already in the directory are kept). ``path`` None (no --out):
+    nothing is written, the context yields None.
+    """
+    from contextlib import nullcontext
+
+    from ship_env.files import atomic_directory
+
+    return nullcontext() if path is None else atomic_directory(path, owned=owned, name=option)
+
+
+def output_file(path: Path, option: str = "--out") -> Path:
+    """Check, before any work, that the file ``path`` (from ``option``) can be written (ValueError naming it)."""
+    from ship_env.files import check_output_file
+
+    return check_output_file(path, name=option)
+
 
 @contextmanager
 def progress_bar(desc: str, total: int | None = None, unit: str = "it") -> Iterator[Any]:

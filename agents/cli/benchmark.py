@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from agents.cli.args import (
-    add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, emit_json, number_list, positive_int,
-    progress_bar,
+    add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, emit_json, number_list, output_directory,
+    positive_int, progress_bar, sea_state, sea_state_list, split_list,
 )
 
 HELP = "success rate of predictive vs non-predictive timing over a grid of seas"
@@ -31,6 +31,10 @@ HELP = "success rate of predictive vs non-predictive timing over a grid of seas"
 #: The default grid (sea states 4-7), and --quick's 200 episodes per agent and sea (about
 #: a minute per env on 2 cores); 200 is also the default without --quick.
 QUICK = {"sea_states": (4, 5, 6, 7), "episodes": 200}
+
+#: The files of a benchmark's --out (agents.benchmark.write_outputs): replaced as a set;
+#: other files in the directory are kept.
+OWNED = ("results.csv", "summary.md", "summary.json", "success_rate.png", "waiting_time.png", "example_timeline.png")
 
 
 def _model(text: str) -> tuple[str, Path]:
@@ -49,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_env_argument(parser)
     parser.add_argument("--episodes", type=positive_int("--episodes"), default=None,
                         help="episodes per agent and sea (default 200, also with --quick)")
-    parser.add_argument("--sea-states", type=number_list("--sea-states", int), default=None, metavar="C1,C2,...",
+    parser.add_argument("--sea-states", type=sea_state_list("--sea-states"), default=None, metavar="C1,C2,...",
                         help="sea-state codes of the grid (default 4,5,6,7)")
     parser.add_argument("--headings", type=number_list("--headings"), default=None, metavar="D1,D2,...",
                         help="wave headings of the grid, deg (default: --heading or 135)")
@@ -62,7 +66,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--predictor", choices=VIEW_PREDICTORS, default="kalman",
                         help="the env's forecasts: 'kalman' (the filter designed for each sea, default) or "
                              "'adaptive' (a bank around --nominal-sea-state, weights learnt on line)")
-    parser.add_argument("--nominal-sea-state", type=positive_int("--nominal-sea-state"), default=None,
+    parser.add_argument("--nominal-sea-state", type=sea_state("--nominal-sea-state"), default=None,
                         metavar="CODE", help="with --predictor adaptive: the sea the bank is designed around "
                                              "(sea-state code 1-9, default 5)")
     parser.add_argument("--agents", default=None, metavar="A1,A2,...",
@@ -87,9 +91,12 @@ def _agents(text: str | None) -> list[str]:
     if text is None:
         return list(DEFAULT_AGENTS)
     sep = ";" if ";" in text or ":" in text else ","
-    agents = [a.strip() for a in text.split(sep) if a.strip()]
-    if not agents:
-        raise ValueError(f"--agents must list at least one agent, got {text!r}")
+    agents = split_list("--agents", text, "agents (NAME or NAME:key=value,...)", sep)
+    for agent in agents:
+        name, colon, params = agent.partition(":")
+        if colon and not all(part.strip() for part in params.split(",")):
+            raise ValueError(f"--agents {text!r}: {name.strip()}'s parameters have an empty entry; give "
+                             "key=value pairs separated by single ','")
     return agents
 
 
@@ -141,29 +148,32 @@ def run(args: argparse.Namespace) -> int:
         if not path.exists():
             raise FileNotFoundError(f"--model {name}={path}: no such file")
 
-    n_total = episodes * len(seas) * (len(agents) + len(models))
-    started = time.perf_counter()
-    with progress_bar(f"benchmark {args.env}", total=n_total, unit="episode") as bar:
-        result = bench.run_benchmark(args.env, seas, agents, models, episodes=episodes, seed=args.seed,
-                                     slots=args.slots, env_kwargs=env_kwargs, progress=bar.update,
-                                     predictor=args.predictor)
-    elapsed = time.perf_counter() - started
-    result.config["elapsed_s"] = round(elapsed, 1)
-    command = "ship-env benchmark " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["benchmark"] else None
-    if args.predictor == "adaptive":
-        hook += f" predictor adaptive (nominal sea state {env_kwargs['nominal_sea']}),"
-    header = (f"## {args.env}:{hook} {episodes} episodes per agent and sea, seeds {args.seed}..{args.seed + episodes - 1}"
-              f" (common to every agent), {elapsed:.0f} s")
     out = args.out if args.out is not None else Path("results") / f"benchmark-{args.env}"
-    example = None
-    if not args.no_plots:
-        middle = seas[len(seas) // 2]
-        rule = next((a for a in agents if a.split(":")[0] == "predictive"), None)
-        if rule is not None:
-            example = bench.example_timeline(args.env, middle, rule, seed=args.seed, env_kwargs=env_kwargs,
-                                             predictor=args.predictor)
-    written = bench.write_outputs(result, out, example, header + (f"\n\n`{command}`" if command else ""),
-                                  plots=not args.no_plots)
+    n_total = episodes * len(seas) * (len(agents) + len(models))
+    with output_directory(out, OWNED) as tmp:  # checks --out now, replaces it as a whole at the end
+        started = time.perf_counter()
+        with progress_bar(f"benchmark {args.env}", total=n_total, unit="episode") as bar:
+            result = bench.run_benchmark(args.env, seas, agents, models, episodes=episodes, seed=args.seed,
+                                         slots=args.slots, env_kwargs=env_kwargs, progress=bar.update,
+                                         predictor=args.predictor)
+        elapsed = time.perf_counter() - started
+        result.config["elapsed_s"] = round(elapsed, 1)
+        command = "ship-env benchmark " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["benchmark"] else None
+        if args.predictor == "adaptive":
+            hook += f" predictor adaptive (nominal sea state {env_kwargs['nominal_sea']}),"
+        header = (f"## {args.env}:{hook} {episodes} episodes per agent and sea, seeds {args.seed}.."
+                  f"{args.seed + episodes - 1} (common to every agent), {elapsed:.0f} s")
+        example = None
+        if not args.no_plots:
+            middle = seas[len(seas) // 2]
+            rule = next((a for a in agents if a.split(":")[0] == "predictive"), None)
+            if rule is not None:
+                example = bench.example_timeline(args.env, middle, rule, seed=args.seed, env_kwargs=env_kwargs,
+                                                 predictor=args.predictor)
+        written = [out / path.relative_to(tmp)
+                   for path in bench.write_outputs(result, tmp, example,
+                                                   header + (f"\n\n`{command}`" if command else ""),
+                                                   plots=not args.no_plots)]
     if args.json:
         emit_json(result.to_json())
     else:

@@ -15,8 +15,9 @@ import io
 import sys
 from pathlib import Path
 
-from agents.cli.args import add_json_argument, add_sea_arguments, check_noise, emit_json, parse_channels, sea_from_args
-from agents.files import write_atomic
+from agents.cli.args import (
+    add_json_argument, add_sea_arguments, check_noise, emit_json, output_file, parse_channels, sea_from_args,
+)
 
 HELP = "write the continuous-time model (A, B, C, names, measurement matrices) to an .npz file"
 
@@ -45,8 +46,11 @@ def run(args: argparse.Namespace) -> int:
     from ship_env.studies.predictability import LARGE_NOISE
     from ship_env.vessels.catalog import DT, build_model
 
+    from agents.files import write_atomic
+
     if args.out.suffix != ".npz":
         raise ValueError(f"--out must end in .npz, got {str(args.out)!r}")
+    output_file(args.out)  # before the work: the file can be written there
     sea = sea_from_args(args)
     vessel = build_model(args.group, sea, args.speed, args.heading)
     model = vessel.linear

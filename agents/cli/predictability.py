@@ -14,12 +14,14 @@ import json
 import sys
 
 from agents.cli.args import (
-    add_json_argument, add_out_argument, add_sea_arguments, check_noise, emit_json, parse_channels, positive_float,
-    positive_int, progress_bar, sea_from_args,
+    add_json_argument, add_out_argument, add_sea_arguments, check_noise, emit_json, output_directory, parse_channels,
+    positive_float, positive_int, progress_bar, sea_from_args, split_list,
 )
-from agents.files import save_figure_atomic, write_atomic
 
 HELP = "rms prediction error vs prediction time (the papers' Figs. 2-6)"
+
+#: The files of --out, replaced as a set (other files in the directory are kept).
+OWNED = ("predictability.json", "predictability.md", "predictability.png")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -54,12 +56,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _noise_list(text: str) -> list[float]:
-    """--noise-sweep: a comma list of noise scales >= 0."""
+    """--noise-sweep: a comma list of noise scales >= 0 (no empty entry)."""
+    parts = split_list("--noise-sweep", text, "numbers >= 0")
     try:
-        values = [float(part) for part in text.split(",") if part.strip()]
+        values = [float(part) for part in parts]
     except ValueError:
         raise ValueError(f"--noise-sweep must be a comma list of numbers >= 0, got {text!r}") from None
-    if not values or any(not (v >= 0) for v in values):
+    if any(not (v >= 0) for v in values):
         raise ValueError(f"--noise-sweep must be a comma list of numbers >= 0, got {text!r}")
     return values
 
@@ -74,31 +77,33 @@ def run(args: argparse.Namespace) -> int:
     measured = parse_channels(args.measure)
     check_noise(args.noise)
     noise = args.noise if args.noise is not None else (study.LARGE_NOISE if measured is not None else 1.0)
-    sweep = _noise_list(args.noise_sweep) if args.noise_sweep else None
+    sweep = _noise_list(args.noise_sweep) if args.noise_sweep is not None else None
     if sweep is not None and measured is None:
         raise ValueError("--noise-sweep needs --measure with a list of channels")
     sea = sea_from_args(args)
     horizons = np.round(np.arange(0.0, args.horizon + 1e-9, 0.5), 10)
 
     total = study.monte_carlo_steps(args.duration, DT, horizons, filtered=measured is not None)
-    with progress_bar("predictability (Monte Carlo)", total=total, unit="step") as bar:
-        result = study.predictability(
-            group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,
-            noise=noise, horizons=horizons, spectral_truth=args.spectral_truth, white_noise=args.white_noise,
-            n_records=args.records,
-            duration_s=args.duration, seed=args.seed, progress=bar.update,
-        )
-    payload = result.to_json()
-    if sweep is not None:
-        payload["noise_sweep"] = study.noise_sweep(
-            group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,
-            noises=sweep, horizons=np.round(np.arange(0.0, 30.0 + 1e-9, 0.1), 10),
-        )
+    with output_directory(args.out, OWNED) as tmp:  # checks --out now, replaces it as a whole at the end
+        with progress_bar("predictability (Monte Carlo)", total=total, unit="step") as bar:
+            result = study.predictability(
+                group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,
+                noise=noise, horizons=horizons, spectral_truth=args.spectral_truth, white_noise=args.white_noise,
+                n_records=args.records,
+                duration_s=args.duration, seed=args.seed, progress=bar.update,
+            )
+        payload = result.to_json()
+        if sweep is not None:
+            payload["noise_sweep"] = study.noise_sweep(
+                group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,
+                noises=sweep, horizons=np.round(np.arange(0.0, 30.0 + 1e-9, 0.1), 10),
+            )
+        if tmp is not None:
+            from agents.files import save_figure_atomic, write_atomic
 
-    if args.out is not None:
-        write_atomic(args.out / "predictability.json", json.dumps(payload, indent=2) + "\n")
-        write_atomic(args.out / "predictability.md", study.markdown_table(payload))
-        save_figure_atomic(study.plot(payload), args.out / "predictability.png", dpi=120)
+            write_atomic(tmp / "predictability.json", json.dumps(payload, indent=2) + "\n")
+            write_atomic(tmp / "predictability.md", study.markdown_table(payload))
+            save_figure_atomic(study.plot(payload), tmp / "predictability.png", dpi=120)
     if args.json:
         emit_json(payload)
     else:

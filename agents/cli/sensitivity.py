@@ -20,12 +20,17 @@ import json
 import sys
 
 from agents.cli.args import (
-    add_json_argument, add_out_argument, add_sea_arguments, emit_json, parse_channels, positive_float, positive_int,
-    progress_bar, sea_from_args,
+    add_json_argument, add_out_argument, add_sea_arguments, emit_json, output_directory, parse_channels,
+    positive_float, positive_int, progress_bar, sea_from_args,
 )
-from agents.files import save_figure_atomic, write_atomic
 
 HELP = "rms prediction error vs errors in the design sea (modal frequency, Hs, heading, swell)"
+
+
+def _owned(stem: str) -> tuple[str, ...]:
+    """The files of --out for ``stem`` (sensitivity or adaptive), replaced as a set: the
+    other study's files, and anyone's, in the same directory are kept."""
+    return (f"{stem}.json", f"{stem}.md", f"{stem}_*.png")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -71,23 +76,34 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--duration and --records apply to --adaptive only (the study itself is exact theory)")
     swell_hs = study.SWELL_HS if args.swell_hs is None else args.swell_hs
     swell_tp = study.SWELL_PEAK_PERIOD if args.swell_peak_period is None else args.swell_peak_period
-    with progress_bar("sensitivity", total=study.n_cases(), unit="case") as bar:
-        result = study.sensitivity(group=args.group, sea=sea, speed=args.speed, heading=args.heading,
-                                   measured=measured, noise=args.noise, swell_hs=swell_hs,
-                                   swell_peak_period=swell_tp, progress=bar.update)
-    payload = result.to_json()
-    figures = lambda: {p: study.plot(payload, p) for p in study.PARAMETERS  # noqa: E731
-                       if any(c["parameter"] == p for c in payload["cases"])}
-    return _report(args, "sensitivity", payload, study.markdown_table(payload), figures)
+    with output_directory(args.out, _owned("sensitivity")) as tmp:  # checks --out now, swaps it in at the end
+        with progress_bar("sensitivity", total=study.n_cases(), unit="case") as bar:
+            result = study.sensitivity(group=args.group, sea=sea, speed=args.speed, heading=args.heading,
+                                       measured=measured, noise=args.noise, swell_hs=swell_hs,
+                                       swell_peak_period=swell_tp, progress=bar.update)
+        payload = result.to_json()
+        figures = lambda: {p: study.plot(payload, p) for p in study.PARAMETERS  # noqa: E731
+                           if any(c["parameter"] == p for c in payload["cases"])}
+        markdown = study.markdown_table(payload)
+        _write(tmp, "sensitivity", payload, markdown, figures)
+    return _report(args, "sensitivity", payload, markdown)
 
 
-def _report(args: argparse.Namespace, stem: str, payload: dict, markdown: str, figures) -> int:
-    """--out files (stem.json, stem.md, stem_NAME.png for figures() -> {NAME: Figure}), then stdout."""
-    if args.out is not None:
-        write_atomic(args.out / f"{stem}.json", json.dumps(payload, indent=2) + "\n")
-        write_atomic(args.out / f"{stem}.md", markdown)
-        for name, figure in figures().items():
-            save_figure_atomic(figure, args.out / f"{stem}_{name}.png", dpi=110)
+def _write(tmp, stem: str, payload: dict, markdown: str, figures) -> None:
+    """The --out files into ``tmp`` (None: no --out): stem.json, stem.md, stem_NAME.png for
+    figures() -> {NAME: Figure}."""
+    if tmp is None:
+        return
+    from agents.files import save_figure_atomic, write_atomic
+
+    write_atomic(tmp / f"{stem}.json", json.dumps(payload, indent=2) + "\n")
+    write_atomic(tmp / f"{stem}.md", markdown)
+    for name, figure in figures().items():
+        save_figure_atomic(figure, tmp / f"{stem}_{name}.png", dpi=110)
+
+
+def _report(args: argparse.Namespace, stem: str, payload: dict, markdown: str) -> int:
+    """stdout: the JSON payload (--json) or the Markdown table and what --out holds."""
     if args.json:
         emit_json(payload)
     else:
@@ -104,8 +120,11 @@ def _run_adaptive(args: argparse.Namespace, sea, measured) -> int:
     if args.swell_hs is not None or args.swell_peak_period is not None:
         raise ValueError("--swell-hs/--swell-peak-period apply to the sensitivity study, not --adaptive")
     given = {"duration_s": args.duration, "n_records": args.records}  # None: the study's default
-    with progress_bar("adaptive", total=None, unit="run") as bar:
-        payload = study.adaptive_study(group=args.group, sea=sea, speed=args.speed, heading=args.heading,
-                                       measured=measured, noise=args.noise, seed=args.seed, progress=bar.update,
-                                       **{k: v for k, v in given.items() if v is not None})
-    return _report(args, "adaptive", payload, study.adaptive_markdown(payload), lambda: study.adaptive_plots(payload))
+    with output_directory(args.out, _owned("adaptive")) as tmp:  # checks --out now, swaps it in at the end
+        with progress_bar("adaptive", total=None, unit="run") as bar:
+            payload = study.adaptive_study(group=args.group, sea=sea, speed=args.speed, heading=args.heading,
+                                           measured=measured, noise=args.noise, seed=args.seed, progress=bar.update,
+                                           **{k: v for k, v in given.items() if v is not None})
+        markdown = study.adaptive_markdown(payload)
+        _write(tmp, "adaptive", payload, markdown, lambda: study.adaptive_plots(payload))
+    return _report(args, "adaptive", payload, markdown)

@@ -2,7 +2,8 @@
 
 Periodic evaluation on seeds disjoint from training's (EvalCallback: best_model.zip,
 evaluations.npz), checkpoints (checkpoints/), a progress bar on stderr, a fixed seed,
-and the run's configuration in config.json beside model.zip (all in --out). SAC needs
+and the run's configuration in config.json beside model.zip (all in --out, which is
+replaced as a whole when training ends: an interrupted run leaves the previous one). SAC needs
 continuous actions: on ShipLanding-v0 it sets continuous=True itself (and says so);
 DQN needs the Discrete(2) default.
 """
@@ -16,10 +17,15 @@ import time
 from pathlib import Path
 
 from agents.cli.args import (
-    add_env_argument, add_json_argument, add_sea_arguments, emit_json, positive_int, progress_bar, sea_kwargs,
+    add_env_argument, add_json_argument, add_sea_arguments, emit_json, output_directory, positive_int, progress_bar,
+    sea_kwargs,
 )
 
 HELP = "train PPO / DQN / SAC on ShipLanding-v0 or CraneTransfer-v0"
+
+#: What a run writes to --out (agents.training.train, SB3's callbacks), replaced as a set;
+#: other files in the directory are kept.
+OWNED = ("config.json", "model.zip", "best_model.zip", "evaluations.npz", "checkpoints")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,8 +70,10 @@ def run(args: argparse.Namespace) -> int:
     for note in config.notes:
         print(f"ship-env train: note: {note}", file=sys.stderr)
     started = time.perf_counter()
-    with progress_bar(f"train {args.algo} {args.env} ({args.predictor})", total=args.timesteps, unit="step") as bar:
-        path = train(config, args.out, progress=bar.update)
+    with output_directory(args.out, OWNED) as tmp:  # checks --out now, replaces it as a whole at the end
+        with progress_bar(f"train {args.algo} {args.env} ({args.predictor})", total=args.timesteps,
+                          unit="step") as bar:
+            path = args.out / train(config, tmp, progress=bar.update).relative_to(tmp)
     elapsed = time.perf_counter() - started
     payload = {"model": str(path), "config": str(args.out / "config.json"), "elapsed_s": round(elapsed, 1),
                "timesteps": args.timesteps, "notes": config.notes}
