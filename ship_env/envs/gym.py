@@ -232,6 +232,7 @@ class TaskEnv(_LayoutAccess, gym.Env):
         self._needs_reset = False
         # The episode's sea, in the reset's info and in every step's (see TaskVectorEnv.step).
         self._sea = {k: float(v[0]) for k, v in self.task.sea_info().items()}
+        self._wait_info = {"time_waited": 0.0, "committed": False, "contact": False, **self._sea}
         info = dict(self._sea)
         if self.render_mode == "human":
             self.render()
@@ -242,10 +243,12 @@ class TaskEnv(_LayoutAccess, gym.Env):
             raise RuntimeError(f"{self.task_class.env_id}: call reset() before step() (and after an episode ends)")
         task = self.task
         if type(action) in PLAIN_INTS and action == 0 and task.can_wait_one():
-            reward, done, info = task.wait_one()  # the common step, in floats
+            reward, done, info = task.wait_one(self._wait_info)  # the common step, in floats
+            if done:  # (a waiting step's info is a copy of _wait_info, the sea included)
+                info.update(self._sea)
         else:
             reward, done, info = one_env_step(*task.step(task.single_action(action)))
-        info.update(self._sea)
+            info.update(self._sea)
         self._needs_reset = done
         if self.render_mode == "human":
             self.render()
@@ -404,16 +407,12 @@ class TaskVectorEnv(_LayoutAccess, VectorEnv):
         return obs, reward, terminated, truncated, info
 
     def _sea_info(self, rows: np.ndarray) -> dict[str, np.ndarray]:
-        """The sea keys, masked to ``rows``, in two allocations (this runs every step):
-        fresh arrays, so a caller that writes into them (TorchRL shares their memory) changes
-        nothing here."""
-        values = self.task.sea_rows()
-        masks = np.empty(values.shape, dtype=bool)
-        masks[:] = rows
+        """The sea keys masked to ``rows`` (this runs every step): fresh arrays, so a caller
+        that writes into them (TorchRL shares their memory) changes nothing here."""
         out: dict[str, np.ndarray] = {}
-        for j, (key, mask_key) in enumerate(_SEA_MASK_KEYS):
-            out[key] = values[j]
-            out[mask_key] = masks[j]
+        for (key, mask_key), values in zip(_SEA_MASK_KEYS, self.task.sea_info().values()):
+            out[key] = values
+            out[mask_key] = rows.copy()
         return out
 
     @staticmethod

@@ -342,7 +342,7 @@ class BatchedTask:
         """Whether ``wait_one`` may run: one env, discrete actions, not committed, no render history."""
         return self._one_discrete and not self.record_history and not self.committed[0]
 
-    def wait_one(self) -> tuple[float, bool, dict[str, Any]]:
+    def wait_one(self, template: dict[str, Any] | None = None) -> tuple[float, bool, dict[str, Any]]:
         """Env 0 waits one step (action 0, not committed): the single env's fast path.
 
         The same numbers as ``step(np.array([0]))`` turned into Python scalars (tests compare
@@ -350,6 +350,9 @@ class BatchedTask:
         operations (``_wait_body``) instead of ~25 numpy calls on size-1 arrays, each
         costing more than the float work. A possible contact goes through the batched
         ``_outcome`` with the same inputs ``step`` would give it. Needs ``can_wait_one()``.
+        ``template``: more keys for a waiting step's info (the env's sea): the info is a
+        copy of it with ``time_waited``, ``committed`` and ``contact`` set, which costs less
+        than adding them to a fresh dict; a step that ends the episode ignores it.
         """
         motion = self.motion
         prev_gap = self.height.item() - motion.true_now.item(0)
@@ -368,8 +371,13 @@ class BatchedTask:
             if np.count_nonzero(ended):
                 reward, info = self._rewards(self._one_true, ended, contact, verdict, values)
                 return one_env_step(reward, ended, info)
-        return self._wait_reward, False, {"time_waited": waited_s,
-                                          "committed": False, "contact": False}
+        if template is None:
+            return self._wait_reward, False, {"time_waited": waited_s, "committed": False, "contact": False}
+        info = template.copy()
+        info["time_waited"] = waited_s
+        info["committed"] = False
+        info["contact"] = False
+        return self._wait_reward, False, info
 
     def _wait_body(self, z: float, vz: float) -> bool:
         """Move env 0's waiting body by dt after the deck moved to (z, vz) (m, m/s), in
@@ -420,13 +428,11 @@ class BatchedTask:
         return [values[k].item() * inv for k, inv in zip(self._obs.scalar_names, self._obs.scalar_inv)]
 
     def sea_info(self) -> dict[str, np.ndarray]:
-        """The episode's sea per env (hs m, peak_period s, heading deg, speed m/s)."""
-        rows = self.sea_rows()
-        return dict(zip(SEA_KEYS, rows))
-
-    def sea_rows(self) -> np.ndarray:
-        """(4, N) a fresh copy of the episode's sea per env, one row per :data:`SEA_KEYS` entry."""
-        return self.motion.sea_params.T.copy()
+        """The episode's sea per env (:data:`SEA_KEYS`: hs m, peak_period s, heading deg,
+        speed m/s), fresh (N,) arrays."""
+        sp = self.motion.sea_params
+        return {"hs": sp[:, 0].copy(), "peak_period": sp[:, 1].copy(),
+                "heading": sp[:, 2].copy(), "speed": sp[:, 3].copy()}
 
     # -- render history (only kept when a render mode is set: it costs a copy per step)
     def enable_history(self) -> None:
