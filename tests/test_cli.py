@@ -1,19 +1,22 @@
-"""The ``ship-env`` command line (agents.cli): every subcommand's --help, exit status 2 and
-one line on stderr for bad arguments, the --json payloads and the files --out writes, and
-train -> evaluate -> benchmark on a tiny budget (slow)."""
+"""The ``ship-env`` command line (agents.cli): every subcommand's --help and --version, exit
+status 2 and one line on stderr for bad arguments (sea states, empty list entries, output
+locations checked before any work, a missing rl extra), the --json payloads and the files
+--out writes, and train -> evaluate -> benchmark on a tiny budget (slow). Interrupts,
+umask and the atomic output sets: tests/test_outputs.py."""
 
 from __future__ import annotations
 
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from agents.cli import main
-from agents.cli.main import SUBCOMMANDS
+from agents.cli.main import SUBCOMMANDS, build_parser
 
 CRANE = "CraneTransfer-v0"
 
@@ -26,6 +29,22 @@ def test_every_subcommand_has_help(capsys) -> None:
             main([name, "--help"])
         assert stop.value.code == 0
         assert "usage" in capsys.readouterr().out
+
+
+def test_version(capsys) -> None:
+    import ship_env
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0 and capsys.readouterr().out == f"ship-env {ship_env.__version__}\n"
+
+
+def test_version_in_a_child(child_env) -> None:
+    import ship_env
+
+    proc = subprocess.run([sys.executable, "-m", "agents.cli", "--version"], capture_output=True, text=True,
+                          env=child_env)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (0, f"ship-env {ship_env.__version__}\n", "")
 
 
 def test_console_script_reports_without_traceback() -> None:
@@ -68,6 +87,29 @@ def test_console_script_reports_without_traceback() -> None:
     (["train", "--algo", "dqn", "--continuous", "--out", "x"], "dqn needs Discrete"),
     (["train", "--algo", "sac", "--env", CRANE, "--out", "x"], "continuous"),
     (["evaluate", "--model", "/nonexistent.zip"], "no such file"),
+    # Sea states: the calm 0 has no waves to model, so the command line takes 1..9.
+    (["predictability", "--sea-state", "0"], "--sea-state must be a sea state 1..9 (0, a calm sea, has no waves"),
+    (["predictability", "--sea-state", "12"], "--sea-state must be a sea state 1..9"),
+    (["export-model", "--sea-state", "0", "--out", "m.npz"], "--sea-state must be a sea state 1..9"),
+    (["sensitivity", "--sea-state", "-1"], "--sea-state must be a sea state 1..9"),
+    (["train", "--algo", "ppo", "--sea-state", "0", "--out", "x"], "--sea-state must be a sea state 1..9"),
+    (["benchmark", "--sea-state", "10"], "--sea-state must be a sea state 1..9"),
+    (["benchmark", "--sea-states", "4,0"], "--sea-states must be a sea state 1..9"),
+    (["benchmark", "--nominal-sea-state", "0", "--predictor", "adaptive"], "--nominal-sea-state must be a sea state"),
+    (["benchmark", "--nominal-sea-state", "12", "--predictor", "adaptive"], "--nominal-sea-state must be a sea state"),
+    # Empty entries of a list are refused, naming the option and the entry.
+    (["benchmark", "--sea-states", "4,,5"], "--sea-states '4,,5': entry 2 of 3 is empty"),
+    (["benchmark", "--sea-states", "4,5,"], "--sea-states '4,5,': entry 3 of 3 is empty"),
+    (["benchmark", "--headings", ",90"], "--headings ',90': entry 1 of 2 is empty"),
+    (["benchmark", "--speeds", ""], "--speeds '': the list is empty"),
+    (["benchmark", "--agents", "immediate,,oracle"], "--agents 'immediate,,oracle': entry 2 of 3 is empty"),
+    (["benchmark", "--agents", "oracle;;predictive:k=2"], "--agents 'oracle;;predictive:k=2': entry 2 of 3"),
+    (["benchmark", "--agents", "predictive:k=2,,pad_s=1"], "predictive's parameters have an empty entry"),
+    (["predictability", "--noise-sweep", "1,,2", "--measure", "heave"], "--noise-sweep '1,,2': entry 2 of 3 is empty"),
+    (["predictability", "--noise-sweep", "", "--measure", "heave"], "--noise-sweep '': the list is empty"),
+    (["predictability", "--measure", "heave,,pitch"], "--measure 'heave,,pitch': entry 2 of 3 is empty"),
+    (["export-model", "--measure", "heave,", "--out", "m.npz"], "--measure 'heave,': entry 2 of 2 is empty"),
+    (["sensitivity", "--measure", " ,heave"], "--measure ' ,heave': entry 1 of 2 is empty"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv: list[str], fragment: str, capsys) -> None:
     assert main(argv) == 2
@@ -75,6 +117,72 @@ def test_bad_arguments_exit_2_with_one_line(argv: list[str], fragment: str, caps
     assert captured.out == ""
     assert captured.err.endswith("\n") and captured.err.count("\n") == 1, captured.err
     assert fragment in captured.err and "Traceback" not in captured.err
+
+
+def test_sea_state_messages_name_sea_state() -> None:
+    """The Python argument is still ``code``; the message names what users call it."""
+    from ship_env.sea import SeaState
+
+    with pytest.raises(ValueError, match=r"^sea_state = 12 is not a sea state; valid sea states: integers 1\.\.9 "
+                                         r"\(and 0 for a calm sea, which has no waves to model\)$"):
+        SeaState.from_code(code=12)
+    assert SeaState.from_code(code=0).is_calm
+
+
+# A location for output that cannot be used, per kind; {tmp} is the test's directory,
+# which holds a regular file 'file'.
+UNUSABLE = {
+    "existing file": ("{tmp}/file", "is an existing file"),
+    "under a file": ("{tmp}/file/out", "{tmp}/file is a file, not a directory"),
+    "in /proc": ("/proc/ship-env-out", "cannot write in /proc"),
+}
+# Each command that writes, with enough work that running it would take seconds.
+WRITERS = {
+    "benchmark": ["benchmark", "--episodes", "200", "--out"],
+    "predictability": ["predictability", "--records", "200", "--out"],
+    "sensitivity": ["sensitivity", "--out"],
+    "sensitivity --adaptive": ["sensitivity", "--adaptive", "--out"],
+    "train": ["train", "--algo", "ppo", "--timesteps", "100000", "--out"],
+}
+
+
+@pytest.mark.parametrize("kind", UNUSABLE)
+@pytest.mark.parametrize("command", WRITERS)
+def test_unusable_out_exits_2_before_any_work(command: str, kind: str, tmp_path: Path, capsys) -> None:
+    (tmp_path / "file").write_text("someone's file\n")
+    path, fragment = (text.format(tmp=tmp_path) for text in UNUSABLE[kind])
+    build_parser([WRITERS[command][0]])  # its imports, so that the clock measures the run only
+    started = time.perf_counter()
+    assert main([*WRITERS[command], path]) == 2
+    assert time.perf_counter() - started < 1.0  # the check comes before the work
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"ship-env: error: --out {path}: ") and fragment in err, err
+    assert (tmp_path / "file").read_text() == "someone's file\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+@pytest.mark.parametrize("kind", ["existing directory", "under a file", "in /proc"])
+def test_export_model_unusable_out_exits_2(kind: str, tmp_path: Path, capsys) -> None:
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "dir.npz").mkdir()
+    path = {"existing directory": tmp_path / "dir.npz", "under a file": tmp_path / "file" / "m.npz",
+            "in /proc": Path("/proc/m.npz")}[kind]
+    assert main(["export-model", "--out", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"ship-env: error: --out {path}: "), err
+
+
+def test_missing_rl_extra_exits_2_with_its_message(monkeypatch, tmp_path: Path, capsys) -> None:
+    """In-process (tests/test_packaging.py runs the commands without the extra installed)."""
+    from agents import training
+
+    def train(*args, **kwargs):
+        raise training.MissingExtraError('train needs the rl extra: pip install "ship-motion-gym[rl]"')
+
+    monkeypatch.setattr(training, "train", train)
+    assert main(["train", "--algo", "ppo", "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err == 'ship-env: error: train needs the rl extra: pip install "ship-motion-gym[rl]"\n'
+    assert list(tmp_path.iterdir()) == []  # the run's temporary directory is gone too
 
 
 # --------------------------------------------------------------------------- predictability, export-model
