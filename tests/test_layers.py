@@ -1,6 +1,6 @@
 """The house rules, as tests: which layer may import which, and no private names across modules.
 
-Layers, bottom to top (README "Layers"):
+Layers, bottom to top (docs/getting-started.md, "Layers"):
 
 * ``predictors`` takes plain arrays: it imports nothing from ``ship_env`` or ``agents``;
 * ``ship_env`` imports nothing from ``agents``;
