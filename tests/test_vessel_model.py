@@ -140,3 +140,26 @@ def test_long_record_variance_is_the_spectral_integral(dd963: Vessel, truth: str
     exact = float(np.sqrt(np.trapezoid(np.abs(model.motion_rao(w, ["point_z"])[:, 0]) ** 2 * sea.spectrum(w), w)))
     # 4800 s of record at a 8-10 s period: the std's sampling error is about 1.5 %.
     assert z.std() == pytest.approx(exact, rel=0.05)
+
+
+# ------------------------------------------------------------ the command line
+def test_cli_vessel_option(tmp_path, capsys) -> None:
+    import json
+
+    from agents.cli import main
+
+    assert main(["predictability", "--vessel", "dd963", "--records", "2", "--duration", "60", "--horizon", "2",
+                 "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["model"]["vessel"] == "dd963" and payload["theory_pct"]["heave"][0] == pytest.approx(0.0, abs=1e-6)
+    out = tmp_path / "m.npz"
+    assert main(["export-model", "--vessel", "s175", "--speed", "0", "--heading", "180", "--out", str(out)]) == 0
+    data = np.load(out)
+    assert str(data["vessel"]) == "s175" and np.all(np.linalg.eigvals(data["A"]).real < 0)
+    capsys.readouterr()
+    for argv, fragment in ((["predictability", "--vessel", "nope"], "--vessel: vessel = 'nope' is not valid"),
+                           (["export-model", "--vessel", "x.json", "--out", str(out)], "no such file"),
+                           (["predictability", "--vessel", "dd963", "--group", "relative"], "not valid with group")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and fragment in err[0], err

@@ -195,6 +195,25 @@ def add_env_argument(parser: argparse.ArgumentParser, from_model: bool = False) 
 
 # --------------------------------------------------------------------------- reading the options
 
+def add_vessel_argument(parser: argparse.ArgumentParser, default: str) -> None:
+    """--vessel NAME|PATH: a preset (ship_env.vessels.presets.PRESETS) or a vessel file (.json, .mat)."""
+    from ship_env.vessels.presets import PRESETS
+
+    parser.add_argument("--vessel", default=default, metavar="NAME|PATH",
+                        help=f"the vessel: a preset ({', '.join(PRESETS)}) or a .json/.mat vessel file "
+                             f"(default {default}; `ship-env vessel list`)")
+
+
+def check_vessel_arg(text: str) -> str:
+    """The --vessel value checked now (before any work): ValueError naming the option otherwise."""
+    from ship_env.vessels.presets import check_vessel
+
+    try:
+        return check_vessel(text)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"--vessel: {error}") from None
+
+
 def sea_from_args(args: argparse.Namespace):
     """SeaState from --sea-state / --hs / --peak-period (ValueError on bad values)."""
     from ship_env.envs.config import DEFAULT_SEA_STATE

@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 
 from agents.cli.args import (
-    add_json_argument, add_sea_arguments, check_noise, emit_json, output_file, parse_channels, sea_from_args,
+    add_json_argument, add_sea_arguments, add_vessel_argument, check_noise, check_vessel_arg, emit_json,
+    output_file, parse_channels, sea_from_args,
 )
 
 HELP = "write the continuous-time model (A, B, C, names, measurement matrices) to an .npz file"
@@ -24,10 +25,11 @@ HELP = "write the continuous-time model (A, B, C, names, measurement matrices) t
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ship-env export-model``."""
-    from ship_env.vessels.catalog import DT, GROUPS
+    from ship_env.vessels.catalog import DT, GROUPS, PAPERS_VESSEL
 
     parser.add_argument("--group", choices=tuple(GROUPS), default="heave-pitch",
                         help="which motion group (default heave-pitch)")
+    add_vessel_argument(parser, PAPERS_VESSEL)
     parser.add_argument("--measure", default="full-state", metavar="full-state|CH1,CH2",
                         help="'full-state' (no measurement matrices) or measured channels, e.g. heave,pitch")
     parser.add_argument("--noise", type=float, default=None, metavar="SCALE",
@@ -51,14 +53,16 @@ def run(args: argparse.Namespace) -> int:
     if args.out.suffix != ".npz":
         raise ValueError(f"--out must end in .npz, got {str(args.out)!r}")
     output_file(args.out)  # before the work: the file can be written there
+    vessel_name = check_vessel_arg(args.vessel)
     sea = sea_from_args(args)
-    vessel = build_model(args.group, sea, args.speed, args.heading)
+    vessel = build_model(args.group, sea, args.speed, args.heading, vessel=vessel_name)
     model = vessel.linear
     arrays = {
         "A": model.A, "B": model.B, "C": model.C,
         "output_names": np.array(model.output_names), "state_names": np.array(model.state_names),
         "hs": np.float64(sea.hs), "peak_period": np.float64(sea.peak_period),
         "speed": np.float64(vessel.speed), "heading": np.float64(vessel.heading),
+        "vessel": np.array(vessel_name),
     }
     measured = parse_channels(args.measure)
     if measured is not None:

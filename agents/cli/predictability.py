@@ -14,8 +14,9 @@ import json
 import sys
 
 from agents.cli.args import (
-    add_json_argument, add_out_argument, add_sea_arguments, check_noise, emit_json, output_directory, parse_channels,
-    positive_float, positive_int, progress_bar, sea_from_args, split_list,
+    add_json_argument, add_out_argument, add_sea_arguments, add_vessel_argument, check_noise, check_vessel_arg,
+    emit_json, output_directory, parse_channels, positive_float, positive_int, progress_bar, sea_from_args,
+    split_list,
 )
 
 HELP = "rms prediction error vs prediction time (the papers' Figs. 2-6)"
@@ -26,7 +27,7 @@ OWNED = ("predictability.json", "predictability.md", "predictability.png")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ship-env predictability``."""
-    from ship_env.vessels.catalog import GROUPS
+    from ship_env.vessels.catalog import GROUPS, PAPERS_VESSEL
 
     parser.add_argument("--group", choices=tuple(GROUPS), default="heave-pitch",
                         help="which decoupled motion group (default heave-pitch)")
@@ -50,6 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=positive_float("--duration"), default=600.0, metavar="S",
                         help="length of each Monte Carlo record, s (default 600)")
     parser.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
+    add_vessel_argument(parser, PAPERS_VESSEL)
     add_sea_arguments(parser)
     add_out_argument(parser, "predictability.png, .json and .md")
     add_json_argument(parser)
@@ -75,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     from ship_env.vessels.catalog import DT
 
     measured = parse_channels(args.measure)
+    vessel = check_vessel_arg(args.vessel)
     check_noise(args.noise)
     noise = args.noise if args.noise is not None else (study.LARGE_NOISE if measured is not None else 1.0)
     sweep = _noise_list(args.noise_sweep) if args.noise_sweep is not None else None
@@ -90,13 +93,13 @@ def run(args: argparse.Namespace) -> int:
                 group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,
                 noise=noise, horizons=horizons, spectral_truth=args.spectral_truth, white_noise=args.white_noise,
                 n_records=args.records,
-                duration_s=args.duration, seed=args.seed, progress=bar.update,
+                duration_s=args.duration, seed=args.seed, progress=bar.update, vessel=vessel,
             )
         payload = result.to_json()
         if sweep is not None:
             payload["noise_sweep"] = study.noise_sweep(
                 group=args.group, sea=sea, speed=args.speed, heading=args.heading, measured=measured,
-                noises=sweep, horizons=np.round(np.arange(0.0, 30.0 + 1e-9, 0.1), 10),
+                noises=sweep, horizons=np.round(np.arange(0.0, 30.0 + 1e-9, 0.1), 10), vessel=vessel,
             )
         if tmp is not None:
             from agents.files import save_figure_atomic, write_atomic

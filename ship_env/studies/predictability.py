@@ -26,7 +26,7 @@ import numpy as np
 from predictors import Forecaster, KalmanPredictor, theoretical_error_pct
 from ship_env.sea import SeaState, encounter_frequency_band, encounter_spectrum, report_fit
 from ship_env.simulate import MeasurementModel, SpectralTruth, StateSpaceTruth
-from ship_env.vessels.catalog import DT, GROUPS, build_model
+from ship_env.vessels.catalog import DT, GROUPS, PAPERS_VESSEL, build_model
 
 #: Horizons, s, of the printed error curves: 0 to 10 s every 0.5 s (the papers' Figs. 2-6 axis).
 CURVE_HORIZONS_S = tuple(np.round(np.arange(0.0, 10.0 + 1e-9, 0.5), 10))
@@ -118,6 +118,7 @@ def predictability(
     duration_s: float = 600.0,
     seed: int = 0,
     progress=None,
+    vessel: str = PAPERS_VESSEL,
 ) -> PredictabilityResult:
     """Theory and Monte Carlo error curves for one group and sea.
 
@@ -148,9 +149,13 @@ def predictability(
         seeds the Monte Carlo's numpy Generator.
     progress
         optional callable(int) advanced by the number of simulated steps.
+    vessel
+        "dd963-papers" (the papers' model, default) or a data vessel ("dd963", "s175",
+        a file; groups heave-pitch and sway-roll-yaw): see ship_env.vessels.presets.
     """
     sea = SeaState.papers() if sea is None else sea
-    vessel = build_model(group, sea, speed, heading)
+    vessel_name = vessel
+    vessel = build_model(group, sea, speed, heading, vessel=vessel_name)
     motions = GROUPS[group]
     if noise < 0 or not np.isfinite(noise):
         raise ValueError(f"noise must be a finite number >= 0, got {noise!r}")
@@ -233,6 +238,7 @@ def predictability(
             "pct": {name: [float(v) for v in theory_fine[:, i]] for i, name in enumerate(motions)},
         },
         model={
+            "vessel": vessel_name,
             "states": model.n_states,
             "dt": dt,
             "hs": sea.hs,
@@ -301,6 +307,7 @@ def noise_sweep(
     horizons: Sequence[float],
     dt: float = DT,
     threshold_pct: float = 50.0,
+    vessel: str = PAPERS_VESSEL,
 ) -> list[dict]:
     """Predictable horizon (s) of each motion against the noise scale, from the error covariance.
 
@@ -308,7 +315,7 @@ def noise_sweep(
     """
     from predictors import predictable_horizon
 
-    model = build_model(group, sea, speed, heading).linear
+    model = build_model(group, sea, speed, heading, vessel=vessel).linear
     motions = GROUPS[group]
     BBt = model.B @ model.B.T
     C_out = model.output_matrix(motions)
