@@ -163,3 +163,14 @@ def test_cli_vessel_option(tmp_path, capsys) -> None:
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and fragment in err[0], err
+
+
+def test_sensitivity_on_a_data_vessel() -> None:
+    """The mismatch study runs on the BEM DD-963: matched error below the mismatched, vessel recorded."""
+    from ship_env.studies.sensitivity import sensitivity
+
+    result = sensitivity(vessel="dd963", parameters=("modal_frequency",), modal_mismatch=(-0.2, 0.0, 0.2)).to_json()
+    assert result["model"]["vessel"] == "dd963"
+    for case in result["cases"]:
+        for motion, errors in case["rms_error_pct"].items():
+            assert np.all(np.asarray(errors) >= np.asarray(case["matched_error_pct"][motion]) - 1e-6)

@@ -20,8 +20,8 @@ import json
 import sys
 
 from agents.cli.args import (
-    add_json_argument, add_out_argument, add_sea_arguments, emit_json, output_directory, parse_channels,
-    positive_float, positive_int, progress_bar, sea_from_args,
+    add_json_argument, add_out_argument, add_sea_arguments, add_vessel_argument, check_vessel_arg, emit_json,
+    output_directory, parse_channels, positive_float, positive_int, progress_bar, sea_from_args,
 )
 
 HELP = "rms prediction error vs errors in the design sea (modal frequency, Hs, heading, swell)"
@@ -36,7 +36,7 @@ def _owned(stem: str) -> tuple[str, ...]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``ship-env sensitivity``."""
     from ship_env.studies.sensitivity import SWELL_HS, SWELL_PEAK_PERIOD
-    from ship_env.vessels.catalog import GROUPS
+    from ship_env.vessels.catalog import GROUPS, PAPERS_VESSEL
 
     # The papers' studies are of the ship: its two motion groups, not the rig's or the pair's.
     ship_groups = tuple(g for g in GROUPS if g not in ("semisub", "relative"))
@@ -57,6 +57,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--records", type=positive_int("--records"), default=None,
                         help="--adaptive: number of records (default 8)")
     parser.add_argument("--seed", type=int, default=0, help="--adaptive: seed (default 0)")
+    add_vessel_argument(parser, PAPERS_VESSEL)
     add_sea_arguments(parser)
     add_out_argument(parser, "sensitivity_*.png, .json and .md (or adaptive_*.png ... with --adaptive)")
     add_json_argument(parser)
@@ -70,7 +71,10 @@ def run(args: argparse.Namespace) -> int:
     if args.measure is not None and measured is None:
         raise ValueError("--measure: a sensitivity study needs measured channels, not 'full-state'")
     sea = sea_from_args(args)
+    vessel = check_vessel_arg(args.vessel)
     if args.adaptive:
+        if vessel != "dd963-papers":
+            raise ValueError(f"--vessel {vessel}: --adaptive runs on the papers' DD-963 only (dd963-papers) for now")
         return _run_adaptive(args, sea, measured)
     if args.duration is not None or args.records is not None:
         raise ValueError("--duration and --records apply to --adaptive only (the study itself is exact theory)")
@@ -80,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         with progress_bar("sensitivity", total=study.n_cases(), unit="case") as bar:
             result = study.sensitivity(group=args.group, sea=sea, speed=args.speed, heading=args.heading,
                                        measured=measured, noise=args.noise, swell_hs=swell_hs,
-                                       swell_peak_period=swell_tp, progress=bar.update)
+                                       swell_peak_period=swell_tp, progress=bar.update, vessel=vessel)
         payload = result.to_json()
         figures = lambda: {p: study.plot(payload, p) for p in study.PARAMETERS  # noqa: E731
                            if any(c["parameter"] == p for c in payload["cases"])}

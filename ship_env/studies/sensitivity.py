@@ -41,7 +41,7 @@ from ship_env.sea import SeaState
 from ship_env.simulate import SpectralTruth, StateSpaceTruth
 from ship_env.statespace import LinearModel
 from ship_env.studies.predictability import ErrorAccumulator
-from ship_env.vessels.catalog import DT, build_model, group_vessel
+from ship_env.vessels.catalog import DT, PAPERS_VESSEL, build_model, group_vessel
 MODAL_MISMATCH = (-0.4, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4)
 HS_MISMATCH = (-0.5, -0.25, 0.0, 0.25, 0.5, 1.0)
 HEADING_MISMATCH_DEG = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
@@ -115,6 +115,7 @@ def sensitivity(
     parameters: Sequence[str] = PARAMETERS,
     dt: float = DT,
     progress: Callable[[int], object] | None = None,
+    vessel: str = PAPERS_VESSEL,
 ) -> SensitivityResult:
     """rms forecast error of a filter designed for ``sea`` on true seas with one parameter off.
 
@@ -159,7 +160,7 @@ def sensitivity(
     modal_mismatch = _check_mismatch("modal_mismatch", modal_mismatch, -1.0)
     hs_mismatch = _check_mismatch("hs_mismatch", hs_mismatch, -1.0)
     heading_mismatch_deg = _check_mismatch("heading_mismatch_deg", heading_mismatch_deg, -180.0)
-    nominal = build_model(group, sea, speed, heading)
+    nominal = build_model(group, sea, speed, heading, vessel=vessel)
     for name in setup.measured:
         if name not in nominal.linear.output_names:
             raise ValueError(f"measure: {name!r} is not an output of the {group} model; "
@@ -167,6 +168,7 @@ def sensitivity(
     nominal_std = nominal.linear.output_std(setup.motions)
     design = setup.predictor(nominal.linear)
     result = SensitivityResult(group, setup.measured, list(setup.horizons), [], model={
+        "vessel": vessel,
         "hs": sea.hs, "peak_period": sea.peak_period, "modal_frequency": sea.modal_frequency,
         "heading": nominal.heading, "speed": nominal.speed, "noise": setup.noise, "dt": setup.dt,
         "states": nominal.linear.n_states, "swell_hs": swell_hs, "swell_peak_period": swell_peak_period,
@@ -189,7 +191,7 @@ def sensitivity(
         if parameter == "spectrum":
             sea_only = err  # design and truth share the ship built for the double-peaked sea
         else:
-            ship = group_vessel(group, sea, nominal.speed, nominal.heading, filter_sea=true_sea,
+            ship = group_vessel(group, sea, nominal.speed, nominal.heading, vessel=vessel, filter_sea=true_sea,
                           filter_heading=true_heading)
             sea_only = setup.error_pct(design_pred, ship.linear)
 
@@ -213,13 +215,13 @@ def sensitivity(
         for mismatch in values:
             true_sea = _true_sea(sea, parameter, mismatch)
             add(parameter, mismatch, true_sea, nominal.heading,
-                build_model(group, true_sea, nominal.speed, nominal.heading), design)
+                build_model(group, true_sea, nominal.speed, nominal.heading, vessel=vessel), design)
             tick()
     if "heading" in parameters:
         for offset in heading_mismatch_deg:
             true_heading = (nominal.heading + offset) % 360.0
             try:
-                truth = build_model(group, sea, nominal.speed, true_heading)
+                truth = build_model(group, sea, nominal.speed, true_heading, vessel=vessel)
             except ValueError as error:
                 # e.g. following seas whose encounter map folds: no papers' filter exists there.
                 result.notes.append(f"heading {offset:+g}: skipped ({str(error).splitlines()[0]})")
@@ -232,9 +234,9 @@ def sensitivity(
             double = replace(sea, swell_hs=float(swell_hs), swell_peak_period=float(swell_peak_period))
         except ValueError as error:
             raise ValueError(f"swell: {error}") from None
-        truth = build_model(group, double, nominal.speed, nominal.heading)
+        truth = build_model(group, double, nominal.speed, nominal.heading, vessel=vessel)
         for label, single in zip(SPECTRUM_LABELS, (True, False)):
-            designed = group_vessel(group, double, nominal.speed, nominal.heading, single_peak=single)
+            designed = group_vessel(group, double, nominal.speed, nominal.heading, single_peak=single, vessel=vessel)
             add("spectrum", label, double, nominal.heading, truth, setup.predictor(designed.linear))
             tick()
     return result

@@ -84,7 +84,8 @@ def build_model(group: str, sea: SeaState, speed: float | None = None, heading: 
 
 
 def group_vessel(group: str, sea: SeaState, speed: float | None = None, heading: float | None = None,
-           single_peak: bool = False, filter_sea: SeaState | None = None, filter_heading: float | None = None):
+                 single_peak: bool = False, filter_sea: SeaState | None = None, filter_heading: float | None = None,
+                 vessel: str = PAPERS_VESSEL):
     """The group's VesselModel for ``sea`` at ``speed`` (m/s) and ``heading`` (deg).
 
     ``single_peak`` forces one six-state sea filter on a double-peaked sea. ``filter_sea`` /
@@ -94,8 +95,8 @@ def group_vessel(group: str, sea: SeaState, speed: float | None = None, heading:
     coefficients.
     """
     if not single_peak and filter_sea is None and filter_heading is None:
-        return build_model(group, sea, speed, heading)
+        return build_model(group, sea, speed, heading, vessel=vessel)
     speed, heading = group_case(group, speed, heading)
     sea_filter = papers_sea_filter(sea if filter_sea is None else filter_sea, speed,
                                    heading if filter_heading is None else filter_heading, single_peak=single_peak)
-    return build_model(group, sea, speed, heading, sea_filter=sea_filter)
+    return build_model(group, sea, speed, heading, sea_filter=sea_filter, vessel=vessel)
