@@ -69,8 +69,8 @@ def test_torchrl_gym_env(env_id: str) -> None:
     env = GymEnv(env_id)
     check_env_specs(env)
     env.set_seed(0)
-    rollout = env.rollout(80, policy=_threshold_policy)
-    assert rollout["next", "done"].any()  # a commitment ends the episode well within 80 steps
+    rollout = env.rollout(400, policy=_threshold_policy)
+    assert rollout["next", "done"].any()  # a commitment ends the episode well within 400 steps (a lift: 5 m at the API 2C speed)
     assert rollout["observation"].shape[-1] == env.observation_spec["observation"].shape[-1]
 
 
@@ -87,7 +87,7 @@ def test_torchrl_vector_env(env_id: str) -> None:
 
     def make(mode: AutoresetMode) -> GymWrapper:
         return GymWrapper(gym.make_vec(env_id, num_envs=4, vectorization_mode="vector_entry_point",
-                                       autoreset_mode=mode, max_episode_steps=40))
+                                       autoreset_mode=mode, max_episode_steps=80))
 
     rollouts = {}
     for mode in (AutoresetMode.SAME_STEP, AutoresetMode.DISABLED):
@@ -97,7 +97,7 @@ def test_torchrl_vector_env(env_id: str) -> None:
         env = make(mode)
         assert env.batch_size == torch.Size([4])
         env.set_seed(3)
-        rollouts[mode] = env.rollout(120, policy=_threshold_policy, break_when_any_done=False)
+        rollouts[mode] = env.rollout(240, policy=_threshold_policy, break_when_any_done=False)
     same, disabled = rollouts[AutoresetMode.SAME_STEP], rollouts[AutoresetMode.DISABLED]
     assert int(same["next", "done"].sum()) >= 8
     assert same["next", "truncated"].any() and same["next", "terminated"].any()
@@ -105,7 +105,7 @@ def test_torchrl_vector_env(env_id: str) -> None:
                 ("next", "truncated")):
         torch.testing.assert_close(same[key], disabled[key], rtol=0, atol=1e-5)
     # Same-step mode reads the info too: the episode's sea is there on every step.
-    torch.testing.assert_close(same["next", "hs"], torch.full((4, 120), 3.048, dtype=torch.float64))
+    torch.testing.assert_close(same["next", "hs"], torch.full((4, 240), 3.048, dtype=torch.float64))
 
 
 # --------------------------------------------------------------------------- SyncVectorEnv's info layout

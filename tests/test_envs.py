@@ -350,7 +350,7 @@ def test_invalid_vector_actions_raise() -> None:
 
 @pytest.mark.parametrize("kwargs, match", [
     ({"hs": -1.0}, "hs"), ({"hs": (4.0, 2.0)}, "hs"), ({"peak_period": 40.0}, "peak_period"),
-    ({"heading": 400.0}, "heading"), ({"speed": 20.0}, "speed"), ({"sea_state": 12}, "code"),
+    ({"heading": 400.0}, "heading"), ({"speed": 20.0}, "speed"), ({"sea_state": 12}, "sea_state = 12"),
     ({"sea_state": 5, "hs": 2.0}, "sea_state"), ({"predictor": "kalmann"}, "predictor"),
     ({"horizons": (1.0, 0.5)}, "horizons"), ({"horizons": (0.55,)}, "horizons"),
     ({"filter_design": "best"}, "filter_design"), ({"measured": ("heave", "gps")}, "measured"),

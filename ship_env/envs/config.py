@@ -29,14 +29,18 @@ from ship_env.sea import SeaState
 from ship_env.sea.spectra import SHAPES
 from ship_env.sea.state import HS_RANGE, PEAK_PERIOD_RANGE
 from ship_env.vessels.dd963 import SPEED_RANGE
+from ship_env.vessels.presets import check_vessel
 
-__all__ = ["ARGUMENTS_HEADER", "DEFAULT_SEA_STATE", "MAX_HORIZON", "POINT_HALF_BEAM", "POINT_HALF_LENGTH",
+__all__ = ["ARGUMENTS_HEADER", "DEFAULT_SEA_STATE", "DEFAULT_VESSEL", "MAX_HORIZON", "POINT_HALF_BEAM", "POINT_HALF_LENGTH",
            "TASK_ARGUMENT_ROWS", "TaskConfig", "check_horizons"]
 
 #: The papers' sea: sea state 5 (Hs 10 ft, modal frequency 0.72 rad/s).
 DEFAULT_SEA_STATE = 5
 #: Longest forecast horizon accepted, s: far beyond any useful forecast, only guards against typos.
 MAX_HORIZON = 60.0
+#: The envs' vessel: the DD-963 from hydrodynamic data (BEM), the ship users train for;
+#: "dd963-papers" reproduces the papers' model (ship_env.vessels.presets).
+DEFAULT_VESSEL = "dd963"
 #: Bounds of a task point's |x| and |y| from the CG, m: they only catch typos.
 POINT_HALF_LENGTH = 100.0
 POINT_HALF_BEAM = 30.0
@@ -48,6 +52,7 @@ ARGUMENTS_HEADER = """\
 #: Its rows for TaskConfig's sea, prediction and reward keywords, the same in every env
 #: (``speed`` and the contact limits have per-env defaults: each env writes those rows).
 TASK_ARGUMENT_ROWS = """\
+    | `vessel` | "dd963" ("dd963-papers" with the crane's hook="semisub") | - | the ship: "dd963" (from a BEM database of a hull with the DD-963's main dimensions), "dd963-papers" (the papers' model, moves 2-19x too much in short waves), "s175" (ITTC S-175 container ship, ShipX data), "semisub", or a .json/.mat vessel file (docs/vessel-format.md) |
     | `sea_state` | None (= 5) | - | sea-state code 1-9 instead of `hs` and `peak_period`; the default, code 5, is the papers' sea (Hs 3.048 m, Tp 8.727 s) |
     | `hs` | 3.048 | m | significant wave height, in (0, 20]: a number, or a (low, high) range drawn uniformly per episode |
     | `peak_period` | 8.727 | s | spectral peak period, in [2, 25]: a number or a (low, high) range |
@@ -143,9 +148,11 @@ class TaskConfig:
     max_relative_velocity: float = 1.0
     max_roll_deg: float | None = None
     max_pitch_deg: float | None = None
+    vessel: str | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise every field once, here
+        set_(self, "vessel", check_vessel(DEFAULT_VESSEL if self.vessel is None else self.vessel))
         if self.sea_state is not None and (self.hs is not None or self.peak_period is not None):
             raise ValueError(
                 f"give either sea_state (got {self.sea_state!r}) or hs/peak_period "
@@ -225,7 +232,7 @@ class TaskConfig:
             sea=sea, sea_range=sea_range, heading=heading, speed=speed, point=point, dt=self.dt,
             horizons=self.horizons, predictor=self.predictor, filter_design=self.filter_design,
             nominal_sea=self.nominal_sea, truth=self.truth, measured=self.measured,
-            noise_scale=self.noise_scale,
+            noise_scale=self.noise_scale, vessel=self.vessel,
         )
 
     @classmethod

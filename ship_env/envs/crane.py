@@ -92,6 +92,8 @@ class CraneConfig(TaskConfig):
         semisub = self.hook == "semisub"
         if self.speed is None:
             set_(self, "speed", 0.0 if semisub else DEFAULT_SPEED)
+        if self.vessel is None and semisub:
+            set_(self, "vessel", "dd963-papers")   # the ship-rig model is built on the papers' DD-963
         super().__post_init__()
         if self.point is None:
             set_(self, "point", SEMISUB_CARGO_POINT if semisub else CARGO_POINT)
