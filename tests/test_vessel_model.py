@@ -174,3 +174,14 @@ def test_sensitivity_on_a_data_vessel() -> None:
     for case in result["cases"]:
         for motion, errors in case["rms_error_pct"].items():
             assert np.all(np.asarray(errors) >= np.asarray(case["matched_error_pct"][motion]) - 1e-6)
+
+
+def test_benchmark_and_train_take_vessel(tmp_path, capsys) -> None:
+    from agents.cli import main
+
+    assert main(["benchmark", "--env", "ShipLanding-v0", "--vessel", "s175", "--sea-states", "5", "--episodes", "4",
+                 "--agents", "immediate", "--no-plots", "--out", str(tmp_path / "b"), "--json"]) == 0
+    capsys.readouterr()
+    assert "vessel=s175" in (tmp_path / "b" / "summary.md").read_text()
+    assert main(["benchmark", "--vessel", "nope", "--episodes", "4"]) == 2
+    assert "--vessel: vessel = 'nope'" in capsys.readouterr().err

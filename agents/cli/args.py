@@ -195,13 +195,18 @@ def add_env_argument(parser: argparse.ArgumentParser, from_model: bool = False) 
 
 # --------------------------------------------------------------------------- reading the options
 
-def add_vessel_argument(parser: argparse.ArgumentParser, default: str) -> None:
-    """--vessel NAME|PATH: a preset (ship_env.vessels.presets.PRESETS) or a vessel file (.json, .mat)."""
+def add_vessel_argument(parser: argparse.ArgumentParser, default: str | None) -> None:
+    """--vessel NAME|PATH: a preset (ship_env.vessels.presets.PRESETS) or a vessel file (.json, .mat).
+
+    ``default`` None: the env's own default (ship_env.envs.config.DEFAULT_VESSEL).
+    """
+    from ship_env.envs.config import DEFAULT_VESSEL
     from ship_env.vessels.presets import PRESETS
 
+    shown = default if default is not None else f"the env's, {DEFAULT_VESSEL}"
     parser.add_argument("--vessel", default=default, metavar="NAME|PATH",
                         help=f"the vessel: a preset ({', '.join(PRESETS)}) or a .json/.mat vessel file "
-                             f"(default {default}; `ship-env vessel list`)")
+                             f"(default {shown}; `ship-env vessel list`)")
 
 
 def check_vessel_arg(text: str) -> str:

@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from agents.cli.args import (
-    add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, emit_json, number_list, output_directory,
-    positive_int, progress_bar, sea_state, sea_state_list, split_list,
+    add_env_argument, add_json_argument, add_out_argument, add_sea_arguments, add_vessel_argument, check_vessel_arg,
+    emit_json, number_list, output_directory, positive_int, progress_bar, sea_state, sea_state_list, split_list,
 )
 
 HELP = "success rate of predictive vs non-predictive timing over a grid of seas"
@@ -60,6 +60,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speeds", type=number_list("--speeds"), default=None, metavar="U1,U2,...",
                         help="ship speeds of the grid, m/s (default: --speed or 4.72)")
     add_sea_arguments(parser)
+    add_vessel_argument(parser, None)
     parser.add_argument("--hook", choices=HOOKS, default=None,
                         help="CraneTransfer-v0 only: the crane's hook 'fixed' (default) or on the semi-submersible "
                              "('semisub': judged on deck-minus-hook motion; speeds must be 0, the default then)")
@@ -135,6 +136,9 @@ def run(args: argparse.Namespace) -> int:
     headings = args.headings or [DEFAULT_HEADING if args.heading is None else args.heading]
     env_kwargs = _hook_kwargs(args)
     hook = f" hook={env_kwargs['hook']}," if env_kwargs else ""
+    if args.vessel is not None:
+        env_kwargs["vessel"] = check_vessel_arg(args.vessel)
+        hook += f" vessel={env_kwargs['vessel']},"
     if args.nominal_sea_state is not None and args.predictor != "adaptive":
         raise ValueError("--nominal-sea-state needs --predictor adaptive")
     if args.predictor == "adaptive":

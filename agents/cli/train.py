@@ -17,8 +17,8 @@ import time
 from pathlib import Path
 
 from agents.cli.args import (
-    add_env_argument, add_json_argument, add_sea_arguments, emit_json, output_directory, positive_int, progress_bar,
-    sea_kwargs,
+    add_env_argument, add_json_argument, add_sea_arguments, add_vessel_argument, check_vessel_arg, emit_json,
+    output_directory, positive_int, progress_bar, sea_kwargs,
 )
 
 HELP = "train PPO / DQN / SAC on ShipLanding-v0 or CraneTransfer-v0"
@@ -53,6 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--continuous", action="store_true",
                         help="ShipLanding-v0 with a vertical-speed command (Box) instead of hold/commit")
     add_sea_arguments(parser)
+    add_vessel_argument(parser, None)
     add_json_argument(parser)
 
 
@@ -61,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
     from agents.training import TrainConfig, train
 
     env_kwargs = sea_kwargs(args)
+    if args.vessel is not None:
+        env_kwargs["vessel"] = check_vessel_arg(args.vessel)
     if args.continuous:
         env_kwargs["continuous"] = True
     config = TrainConfig(algo=args.algo, env=args.env, predictor=args.predictor, timesteps=args.timesteps,
