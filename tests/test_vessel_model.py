@@ -185,3 +185,39 @@ def test_benchmark_and_train_take_vessel(tmp_path, capsys) -> None:
     assert "vessel=s175" in (tmp_path / "b" / "summary.md").read_text()
     assert main(["benchmark", "--vessel", "nope", "--episodes", "4"]) == 2
     assert "--vessel: vessel = 'nope'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("vessel, extra", [("dd963", {}), ("s175", {}), ("dd963-papers", {}),
+                                           ("semisub", {"speed": 0.0})])
+def test_env_checkers_seeding_and_pickling_with_every_preset(vessel: str, extra: dict) -> None:
+    import pickle
+    import warnings
+
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    import ship_env  # noqa: F401  registers the ids
+
+    env = gym.make("ShipLanding-v0", vessel=vessel, **extra)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(env.unwrapped)
+        sb3_check_env(env.unwrapped, warn=False)
+
+    def rollout(e) -> np.ndarray:
+        obs, _ = e.reset(seed=7)
+        rows = [obs]
+        for t in range(60):
+            obs, *_ = e.step(1 if t == 40 else 0)
+            rows.append(obs)
+        return np.array(rows)
+
+    first = rollout(gym.make("ShipLanding-v0", vessel=vessel, **extra))
+    np.testing.assert_array_equal(first, rollout(gym.make("ShipLanding-v0", vessel=vessel, **extra)))
+    env = gym.make("ShipLanding-v0", vessel=vessel, **extra)
+    env.reset(seed=3)
+    clone = pickle.loads(pickle.dumps(env))
+    a, b = env.step(0)[0], clone.step(0)[0]
+    np.testing.assert_array_equal(a, b)
