@@ -24,7 +24,7 @@ from contextlib import contextmanager
 from types import ModuleType
 from typing import Sequence
 
-from agents.cli import benchmark, evaluate, export_model, predictability, sensitivity, train
+from agents.cli import benchmark, evaluate, export_model, predictability, sensitivity, train, vessel
 
 #: Subcommand name -> its module, in the order ``ship-env --help`` lists them.
 SUBCOMMANDS: dict[str, ModuleType] = {
@@ -34,6 +34,7 @@ SUBCOMMANDS: dict[str, ModuleType] = {
     "benchmark": benchmark,
     "train": train,
     "evaluate": evaluate,
+    "vessel": vessel,
 }
 
 
