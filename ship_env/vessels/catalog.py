@@ -72,7 +72,7 @@ def build_model(group: str, sea: SeaState, speed: float | None = None, heading: 
                              "the semisub and relative groups are their own models")
         if sea_filter is None:
             sea_filter = fitted_sea_filter(sea, speed, heading, order=SEA_FILTER_ORDER)
-        return data_vessel(vessel).model(sea, speed, heading, sea_filter=sea_filter)
+        return data_vessel(vessel).model(sea, speed, heading, sea_filter=sea_filter, motions=GROUPS[group])
     if group == "semisub":
         return semisub_heave_pitch_model(sea, heading=heading, speed=speed, sea_filter=sea_filter)
     if group == "relative":

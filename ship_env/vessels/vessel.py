@@ -146,11 +146,23 @@ class Vessel:
 
     # ------------------------------------------------------------- the rational model
     def model(self, sea: SeaState, speed: float, heading: float, *,
-              sea_filter: LinearModel | None = None, target: float = FIT_TARGET) -> "DataVesselModel":
-        """The vessel in ``sea`` at ``speed`` m/s and ``heading`` deg: sea filter + fitted response."""
+              sea_filter: LinearModel | None = None, target: float = FIT_TARGET,
+              motions: Sequence[str] | None = None) -> "DataVesselModel":
+        """The vessel in ``sea`` at ``speed`` m/s and ``heading`` deg: sea filter + fitted response.
+
+        ``motions``: the motions to realise (default all of heave, pitch, roll, sway, yaw);
+        a study of heave and pitch needs no roll, sway or yaw states (unobserved, they
+        would only slow the filter's start-up).
+        """
         speed = check_range("speed", speed, 0.0, 12.0)
         heading = check_range("heading", heading, 0.0, 360.0)
+        names = [name for _, name, _ in MOTIONS]
+        wanted = names if motions is None else list(motions)
+        unknown = [m for m in wanted if m not in names]
+        if unknown or not wanted:
+            raise ValueError(f"motions = {motions!r} is not valid; choose from {names}")
         fits, rotation_grid = self.fit(speed, heading, target=target)
+        fits = {key: fit for key, fit in fits.items() if key[1] in wanted}
         response = None
         for (dof, name, rate), fit in fits.items():
             block = fit.realise(f"{name}_", name, rate)
@@ -246,6 +258,9 @@ class DataVesselModel:
     def with_deck_point(self, x: float, y: float, name: str) -> "DataVesselModel":
         """A copy with outputs ``{name}_z`` (m) and ``{name}_vz`` (m/s): z - x pitch + y roll and its rate."""
         x, y = check_point("deck point", (x, y))
+        missing = [m for m in ("heave", "pitch", "roll") if m not in self.response.output_names]
+        if missing:
+            raise ValueError(f"deck point ({x}, {y}) needs {missing}, which this model does not realise")
         if f"{name}_z" in self.response.output_names:
             raise ValueError(f"name {name!r} is already used by an output")
         C = self.response.C
