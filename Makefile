@@ -17,8 +17,9 @@ $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "need $(PYTHON) (set PYTHON=...)" >&2; exit 2; }
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
-	$(BIN)/python -m pip install -q "$(TORCH_SPEC)" || $(BIN)/python -m pip install -q torch
-	$(BIN)/python -m pip install -q -e ".[dev,rl]"
+	$(BIN)/python -m pip install -q "$(TORCH_SPEC)" || { echo "could not install $(TORCH_SPEC): set TORCH_SPEC to a CPU torch wheel (a plain 'pip install torch' pulls a CUDA build of several GB)" >&2; exit 2; }
+	# rl: stable-baselines3 (torch above); bem: Capytaine, so the suite's BEM tests run too.
+	$(BIN)/python -m pip install -q -e ".[dev,rl,bem]"
 	touch $(STAMP)
 
 # One BLAS thread per worker: two pytest workers on two cores must not oversubscribe them.
