@@ -47,10 +47,12 @@ class RationalFit:
 
     @property
     def order(self) -> int:
+        """Degree of the denominator: the number of states of the realisation."""
         return self.denominator.size - 1
 
     @property
     def poles(self) -> np.ndarray:
+        """Roots of the denominator, rad/s (all with negative real parts)."""
         return np.roots(self.denominator)
 
     def __call__(self, omega: np.ndarray) -> np.ndarray:

@@ -250,9 +250,11 @@ class DataVesselModel:
 
     @property
     def motion_names(self) -> tuple[str, ...]:
+        """Motion outputs of the response model (deck points included)."""
         return self.response.output_names
 
     def encounter_frequency(self, omega: np.ndarray) -> np.ndarray:
+        """Signed encounter frequency (rad/s) of wave frequencies ``omega`` (rad/s)."""
         return encounter_frequency(omega, self.speed, self.heading)
 
     def with_deck_point(self, x: float, y: float, name: str) -> "DataVesselModel":
