@@ -73,21 +73,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                                          f"Needs the bem extra: {_BEM_INSTALL}.")
     bem.add_argument("--hull", choices=HULLS, required=True,
                      help="wigley (y = B/2 (1 - (2x/L)^2)(1 - (z/T)^2)), box (a barge) or mesh (--mesh FILE)")
-    bem.add_argument("--length", type=positive_float("--length"), default=None, metavar="M",
-                     help="length L, m (wigley and box)")
-    bem.add_argument("--beam", type=positive_float("--beam"), default=None, metavar="M",
-                     help="beam B, m (wigley and box)")
-    bem.add_argument("--draft", type=positive_float("--draft"), default=None, metavar="M",
-                     help="draft T, m (wigley and box)")
+    for option, what in (("--length", "length L"), ("--beam", "beam B"), ("--draft", "draft T")):
+        bem.add_argument(option, type=positive_float(option), default=None, metavar="M",
+                         help=f"{what}, m (wigley and box)")
     bem.add_argument("--mesh", type=Path, default=None, metavar="FILE",
                      help="a mesh file Capytaine reads (GDF, DAT, STL, MSH, ...), x forward, y to port, z up, "
                           "origin midships in the waterline (--hull mesh; its main dimensions are its bounding box)")
-    bem.add_argument("--panel-size", type=positive_float("--panel-size"), default=None, metavar="M",
-                     help="box: target panel edge, m (default min(B, T)/4)")
-    bem.add_argument("--panels-length", type=positive_int("--panels-length"), default=None, metavar="N",
-                     help="wigley: panels along the half length (default 40)")
-    bem.add_argument("--panels-depth", type=positive_int("--panels-depth"), default=None, metavar="N",
-                     help="wigley: panels from the waterline to the keel (default 10)")
+    for option, kind, metavar, what in (
+            ("--panel-size", positive_float, "M", "box: target panel edge, m (default min(B, T)/4)"),
+            ("--panels-length", positive_int, "N", "wigley: panels along the half length (default 40)"),
+            ("--panels-depth", positive_int, "N", "wigley: panels from the waterline to the keel (default 10)")):
+        bem.add_argument(option, type=kind(option), default=None, metavar=metavar, help=what)
     bem.add_argument("--frequencies", type=number_list("--frequencies"), default=list(DEFAULT_FREQUENCIES),
                      metavar="W1,W2,...",
                      help="wave frequencies, rad/s, positive and increasing (default 0.1 to 2.0 every 0.05)")
