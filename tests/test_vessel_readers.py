@@ -244,6 +244,11 @@ def test_capytaine_bad_datasets_name_what_is_wrong(box, tmp_path: Path) -> None:
     # Only the excitation's parts: their sum is the excitation.
     db = read_capytaine(_export(ds.drop_vars("excitation_force"), tmp_path / "parts.nc"))
     np.testing.assert_array_equal(db.excitation, db.froude_krylov + db.diffraction)
+    # Capytaine's w = 0 and w = inf limits are dropped (and said so); the file stays strict JSON.
+    limits = read_capytaine(ds.assign_coords(omega=[0.0, 0.6, np.inf]))
+    assert limits.frequencies.tolist() == [0.6] and limits.metadata["dropped_frequencies"] == [0.0, "inf"]
+    limits.write_json(tmp_path / "limits.json")
+    assert read_vessel(tmp_path / "limits.json").frequencies.tolist() == [0.6]
     # Frequencies as periods (Capytaine's other frequency coordinates) read the same.
     by_period = ds.swap_dims({"omega": "period"}).drop_vars("omega")
     np.testing.assert_allclose(read_capytaine(by_period).frequencies, BOX_FREQUENCIES, rtol=1e-12)

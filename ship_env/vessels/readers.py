@@ -183,6 +183,13 @@ def read_mss(path: str | os.PathLike, speed_index: int = 0, name: str | None = N
     )
 
 
+def _finite(value: Any) -> Any:
+    """``value`` with non-finite floats as text ('inf', 'nan'): the plain file is strict JSON."""
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return str(value) if isinstance(value, float) and not np.isfinite(value) else value
+
+
 def _plain(value: Any) -> Any:
     """A MATLAB value as JSON-able Python (arrays to lists, numpy scalars to floats)."""
     a = np.asarray(value)
@@ -496,16 +503,16 @@ def read_capytaine(source: Any, *, reference_point: Any = (0.0, 0.0), mass: floa
     body = str(body) if body is not None and np.ndim(body) == 0 else None
     target = np.array([point[0], point[1], 0.0])
     metadata: dict[str, Any] = {
-        "capytaine": {key: _plain(value) for key, value in ds.attrs.items()},
+        "capytaine": {key: _finite(_plain(value)) for key, value in ds.attrs.items()},
         "rotation_center": rc.tolist(),
         "reference_point_in_dataset": target.tolist(),
         "inertia_from": inertia_from,
     }
     for key in ("center_of_buoyancy", "center_of_mass", "draught", "disp_mass"):
         if key in ds.variables:
-            metadata[key] = _plain(np.asarray(ds[key].values, dtype=float))
-    if dropped:
-        metadata["dropped_frequencies"] = dropped
+            metadata[key] = _finite(_plain(np.asarray(ds[key].values, dtype=float)))
+    if dropped:  # 0 and inf (as text: the file is strict JSON)
+        metadata["dropped_frequencies"] = [x if np.isfinite(x) else str(x) for x in dropped]
     if main_dimensions is not None:
         dims = np.asarray(main_dimensions, dtype=float)
         if dims.shape != (3,) or not np.all(np.isfinite(dims)) or np.any(dims <= 0):
