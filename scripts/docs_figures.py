@@ -87,6 +87,11 @@ JOBS: tuple[Job, ...] = (
           *NOISE_SWEEP, image=False),
     _pred("pred_heave-pitch_white-noise", "--measure", "heave,pitch", "--white-noise", image=False),
     _pred("pred_heave-pitch_spectral-truth", "--measure", "heave,pitch", "--spectral-truth", image=False),
+    # The vessel presets against the papers' DD-963: heave and pitch measured, the papers' case.
+    _pred("pred_dd963_measured", "--vessel", "dd963", "--measure", "heave,pitch", "--records", "16",
+          "--duration", "300"),
+    _pred("pred_s175_measured", "--vessel", "s175", "--measure", "heave,pitch", "--records", "16",
+          "--duration", "300"),
     _pred("semisub_ship_heave_pitch_predictability", *SEMISUB_MC),
     _pred("semisub_predictability", "--group", "semisub", *SEMISUB_MC),
     _pred("semisub_measured_predictability", "--group", "semisub", "--measure", "heave,pitch", *SEMISUB_MC),
@@ -100,6 +105,10 @@ JOBS: tuple[Job, ...] = (
     _bench("bench_crane", "--env", "CraneTransfer-v0"),
     _bench("bench_landing_adaptive", "--env", "ShipLanding-v0", "--predictor", "adaptive"),
     _bench("bench_crane_semisub", "--env", "CraneTransfer-v0", "--hook", "semisub"),
+    # The envs' default vessel is dd963 (BEM data); the papers' DD-963 and the S-175 beside it.
+    _bench("bench_landing_papers", "--env", "ShipLanding-v0", "--vessel", "dd963-papers"),
+    _bench("bench_landing_s175", "--env", "ShipLanding-v0", "--vessel", "s175"),
+    _bench("bench_crane_papers", "--env", "CraneTransfer-v0", "--vessel", "dd963-papers"),
     Job("frames", (), {"landing.png": "landing.png", "crane.png": "crane.png"}),
 )
 

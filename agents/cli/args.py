@@ -205,7 +205,7 @@ def add_vessel_argument(parser: argparse.ArgumentParser, default: str | None) ->
 
     shown = default if default is not None else f"the env's, {DEFAULT_VESSEL}"
     parser.add_argument("--vessel", default=default, metavar="NAME|PATH",
-                        help=f"the vessel: a preset ({', '.join(PRESETS)}) or a .json/.mat vessel file "
+                        help=f"the vessel: a preset ({', '.join(PRESETS)}) or a .json/.nc/.mat vessel file "
                              f"(default {shown}; `ship-env vessel list`)")
 
 

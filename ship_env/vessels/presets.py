@@ -53,11 +53,11 @@ def check_vessel(spec: Any) -> str:
     if text in PRESETS:
         return text
     path = Path(text)
-    if path.suffix.lower() in (".json", ".mat"):
+    if path.suffix.lower() in (".json", ".mat", ".nc"):
         if not path.is_file():
             raise ValueError(f"vessel = {text!r}: no such file")
         return str(path)
-    raise ValueError(f"vessel = {text!r} is not valid; choose one of {list(PRESETS)} or a .json/.mat vessel file")
+    raise ValueError(f"vessel = {text!r} is not valid; choose one of {list(PRESETS)} or a .json/.nc/.mat vessel file")
 
 
 def _size_from_metadata(db: HydroDatabase, where: str) -> VesselSize:
