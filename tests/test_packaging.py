@@ -204,7 +204,7 @@ def test_version_from_a_source_tree_without_metadata(python, child_env, tmp_path
 
 
 def test_extras_split_core_from_rl() -> None:
-    """torch and stable-baselines3 only in the rl extra; make install installs dev and rl."""
+    """torch and stable-baselines3 only in the rl extra; make install installs dev and rl (and bem)."""
     def names(requirements: list[str]) -> set[str]:
         return {r.split(";")[0].split("[")[0].split("<")[0].split(">")[0].split("=")[0].strip().lower()
                 for r in requirements}
@@ -215,7 +215,7 @@ def test_extras_split_core_from_rl() -> None:
     assert {"torch", "stable-baselines3"} <= names(extras["rl"])
     assert {"rl-zoo3", "requests", "torchrl"} <= names(extras["dev"])
     makefile = (ROOT / "Makefile").read_text()
-    assert 'pip install -q -e ".[dev,rl]"' in makefile and "TORCH_SPEC ?= torch==2.13.0" in makefile
+    assert 'pip install -q -e ".[dev,rl,bem]"' in makefile and "TORCH_SPEC ?= torch==2.13.0" in makefile
     # The installed metadata says the same (Requires-Dist with the extra markers).
     requires = importlib.metadata.requires(ship_env.DISTRIBUTION) or []
     for name in ("torch", "stable-baselines3"):
