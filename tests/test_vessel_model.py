@@ -77,12 +77,20 @@ def test_fits_within_five_percent(dd963: Vessel, speed: float, heading: float) -
     assert model.linear.is_stable()
 
 
+@pytest.mark.parametrize("name_", ["dd963", "s175"])
 @pytest.mark.parametrize("code", [4, 5, 7])
 @pytest.mark.parametrize("speed, heading", CASES)
-def test_stationary_std_equals_the_spectral_integral(dd963: Vessel, code: int, speed: float, heading: float) -> None:
-    """The model's stationary std (Lyapunov) against the exact response through the true spectrum."""
+def test_stationary_std_equals_the_spectral_integral(name_: str, code: int, speed: float, heading: float) -> None:
+    """The model's stationary std (Lyapunov) against the exact response through the true spectrum.
+
+    Measured worst cases: DD-963 2.9 % (heave at 6.4 m/s, head seas), S-175 4.1 % (pitch at
+    6.4 m/s, head seas: the fit is 1.1 % in the band, the rest comes from the fitted
+    response below it, where the data start at 0.105 rad/s). Held to 3 % and 5 %.
+    """
+    from ship_env.vessels.presets import data_vessel
+
     sea = SeaState.from_code(code)
-    model = dd963.model(sea, speed, heading, sea_filter=sea_filter(sea, speed, heading, order=6))
+    model = data_vessel(name_).model(sea, speed, heading, sea_filter=sea_filter(sea, speed, heading, order=6))
     model = model.with_deck_point(-50.0, 0.0, "point")
     names = ["heave", "pitch", "roll", "point_z"]
     w = np.linspace(0.1, 3.0, 6000)
@@ -90,7 +98,7 @@ def test_stationary_std_equals_the_spectral_integral(dd963: Vessel, code: int, s
     ours = model.linear.output_std(names)
     for name, a, b in zip(names, ours, exact):
         if b > 1e-3 * exact.max():
-            assert a == pytest.approx(b, rel=0.03), name
+            assert a == pytest.approx(b, rel=0.03 if name_ == "dd963" else 0.05), (name_, name)
 
 
 @pytest.mark.skipif(not S175.exists(), reason="the MSS S-175 data in shared/ is absent")

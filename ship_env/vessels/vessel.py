@@ -161,7 +161,7 @@ class Vessel:
         unknown = [m for m in wanted if m not in names]
         if unknown or not wanted:
             raise ValueError(f"motions = {motions!r} is not valid; choose from {names}")
-        fits, rotation_grid = self.fit(speed, heading, target=target)
+        fits, rotation_grid = self.fit(speed, heading, target=target, sea=sea)
         fits = {key: fit for key, fit in fits.items() if key[1] in wanted}
         response = None
         for (dof, name, rate), fit in fits.items():
@@ -173,9 +173,12 @@ class Vessel:
                                sea_filter=sea_filter, response=response, linear=sea_filter.series(response),
                                vessel=self, fits={name: fit for (_, name, _), fit in fits.items()})
 
-    def fit(self, speed: float, heading: float, *, target: float = FIT_TARGET):
+    def fit(self, speed: float, heading: float, *, target: float = FIT_TARGET, sea: SeaState | None = None):
         """Per motion, the rational fit of the (phase-referenced) response in encounter frequency.
 
+        The squared errors are weighted by ``sea``'s spectrum (the model is then best where
+        that sea has its energy, and its variances match the exact ones to about 1 %), or,
+        with ``sea=None`` (the fit report), by sea states 3-8 with equal weight each.
         Returns ({(dof, name, rate): RationalFit}, (w_e, rotation)) over :data:`FIT_BAND`.
         """
         w = self.data.frequencies
@@ -187,7 +190,12 @@ class Vessel:
                              "increasing over the fit band (waves overtaken): not supported by the rational fit")
         x = self.exact_rao(omega, speed, heading)
         rotation = np.exp(1j * (minimum_phase(we, np.abs(x[:, 2])) - np.angle(x[:, 2])))
-        spectrum = sum(SeaState.from_code(c).spectrum(omega) for c in WEIGHT_SEA_STATES)
+        if sea is not None and sea.m0 > 0:
+            spectrum = sea.spectrum(omega)
+        else:
+            # Each sea state weighs the same (its spectrum over its variance): the calm ones
+            # would otherwise vanish beside sea state 8, whose energy sits lowest in frequency.
+            spectrum = sum(SeaState.from_code(c).spectrum(omega) / SeaState.from_code(c).m0 for c in WEIGHT_SEA_STATES)
         weights = spectrum * np.gradient(omega) / np.gradient(we)   # energy per encounter frequency
         fits = {}
         scale = {1: 1.0, 2: 1.0, 3: float(np.max(wavenumber(omega, self.data.g))), 4: 1.0, 5: 1.0}
