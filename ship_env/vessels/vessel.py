@@ -225,6 +225,8 @@ class Vessel:
             "fit_error_pct": {name: (100.0 * fit.error if fit.significant else None)
                               for (_, name, _), fit in fits.items() if name in ("heave", "pitch", "roll")},
             "fit_order": {name: fit.order for (_, name, _), fit in fits.items()},
+            # The fit's poles (rad/s, encounter frequency), as [real, imaginary] pairs.
+            "poles": {name: [[float(p.real), float(p.imag)] for p in fit.poles] for (_, name, _), fit in fits.items()},
             "long_wave": {"frequency": w0, "heave_rao": abs(x0[2]), "pitch_rao_over_k": abs(x0[4]) / k0},
         }
 
