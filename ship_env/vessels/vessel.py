@@ -38,7 +38,7 @@ from ship_env.checks import check_point, check_positive, check_range
 from ship_env.sea import SeaState, encounter_frequency, papers_sea_filter
 from ship_env.statespace import LinearModel
 from ship_env.vessels.database import HydroDatabase, wavenumber
-from ship_env.vessels.fit import RationalFit, fit_response, minimum_phase
+from ship_env.vessels.fit import RationalFit, fit_rational, fit_response, minimum_phase
 
 __all__ = ["FIT_BAND", "Vessel", "DataVesselModel", "VesselSize"]
 
@@ -190,13 +190,13 @@ class Vessel:
                              "increasing over the fit band (waves overtaken): not supported by the rational fit")
         x = self.exact_rao(omega, speed, heading)
         rotation = np.exp(1j * (minimum_phase(we, np.abs(x[:, 2])) - np.angle(x[:, 2])))
-        if sea is not None and sea.m0 > 0:
-            spectrum = sea.spectrum(omega)
-        else:
-            # Each sea state weighs the same (its spectrum over its variance): the calm ones
-            # would otherwise vanish beside sea state 8, whose energy sits lowest in frequency.
-            spectrum = sum(SeaState.from_code(c).spectrum(omega) / SeaState.from_code(c).m0 for c in WEIGHT_SEA_STATES)
+        # Each sea state weighs the same (its spectrum over its variance): the calm ones
+        # would otherwise vanish beside sea state 8, whose energy sits lowest in frequency.
+        spectrum = sum(SeaState.from_code(c).spectrum(omega) / SeaState.from_code(c).m0 for c in WEIGHT_SEA_STATES)
         weights = spectrum * np.gradient(omega) / np.gradient(we)   # energy per encounter frequency
+        sea_weights = None
+        if sea is not None and sea.m0 > 0:
+            sea_weights = sea.spectrum(omega) * np.gradient(omega) / np.gradient(we)
         fits = {}
         scale = {1: 1.0, 2: 1.0, 3: float(np.max(wavenumber(omega, self.data.g))), 4: 1.0, 5: 1.0}
         scale[4] = scale[5] = scale[3]
@@ -207,6 +207,11 @@ class Vessel:
             if np.max(np.abs(H)) < 1e-10:                # e.g. sway in head seas: exactly zero
                 H = np.full_like(H, 1e-12)
             fit = fit_response(we, H, weights=weights, target=target)
+            if sea_weights is not None:
+                # The order from sea states 3-8 (so every sea of a speed and heading has the
+                # same states: the adaptive bank's designs share one state vector), the
+                # coefficients for this sea.
+                fit = fit_rational(we, H, fit.order, weights=sea_weights)
             fits[(dof, name, rate)] = dataclasses.replace(fit, significant=significant)
         return fits, (we, rotation)
 
