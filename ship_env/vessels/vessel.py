@@ -28,6 +28,7 @@ elevation with the sea's spectrum), not the elevation at G; :meth:`VesselModel`-
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
@@ -181,6 +182,22 @@ class Vessel:
         with ``sea=None`` (the fit report), by sea states 3-8 with equal weight each.
         Returns ({(dof, name, rate): RationalFit}, (w_e, rotation)) over :data:`FIT_BAND`.
         """
+        generic, (omega, we, rotation, responses) = self._generic_fit(float(speed), float(heading), float(target))
+        if sea is None or sea.m0 <= 0:
+            return generic, (we, rotation)
+        sea_weights = sea.spectrum(omega) * np.gradient(omega) / np.gradient(we)
+        # The order from sea states 3-8 (so every sea of a speed and heading has the same
+        # states: the adaptive bank's designs share one state vector), the coefficients
+        # for this sea.
+        fits = {key: dataclasses.replace(fit_rational(we, responses[key], fit.order, weights=sea_weights),
+                                         significant=fit.significant)
+                for key, fit in generic.items()}
+        return fits, (we, rotation)
+
+    @functools.lru_cache(maxsize=1024)
+    def _generic_fit(self, speed: float, heading: float, target: float):
+        """The sea-state 3-8 fits at (speed, heading), cached: they do not depend on the sea,
+        so a run whose seas repeat a speed and heading fits them once."""
         w = self.data.frequencies
         band = (w >= FIT_BAND[0]) & (w <= FIT_BAND[1])
         omega = w[band]
@@ -194,10 +211,7 @@ class Vessel:
         # would otherwise vanish beside sea state 8, whose energy sits lowest in frequency.
         spectrum = sum(SeaState.from_code(c).spectrum(omega) / SeaState.from_code(c).m0 for c in WEIGHT_SEA_STATES)
         weights = spectrum * np.gradient(omega) / np.gradient(we)   # energy per encounter frequency
-        sea_weights = None
-        if sea is not None and sea.m0 > 0:
-            sea_weights = sea.spectrum(omega) * np.gradient(omega) / np.gradient(we)
-        fits = {}
+        fits, responses = {}, {}
         scale = {1: 1.0, 2: 1.0, 3: float(np.max(wavenumber(omega, self.data.g))), 4: 1.0, 5: 1.0}
         scale[4] = scale[5] = scale[3]
         for dof, name, rate in MOTIONS:
@@ -206,14 +220,10 @@ class Vessel:
             significant = bool(np.max(np.abs(H)) > 1e-3 * scale[dof])
             if np.max(np.abs(H)) < 1e-10:                # e.g. sway in head seas: exactly zero
                 H = np.full_like(H, 1e-12)
-            fit = fit_response(we, H, weights=weights, target=target)
-            if sea_weights is not None:
-                # The order from sea states 3-8 (so every sea of a speed and heading has the
-                # same states: the adaptive bank's designs share one state vector), the
-                # coefficients for this sea.
-                fit = fit_rational(we, H, fit.order, weights=sea_weights)
-            fits[(dof, name, rate)] = dataclasses.replace(fit, significant=significant)
-        return fits, (we, rotation)
+            responses[(dof, name, rate)] = H
+            fits[(dof, name, rate)] = dataclasses.replace(fit_response(we, H, weights=weights, target=target),
+                                                          significant=significant)
+        return fits, (omega, we, rotation, responses)
 
     def fit_report(self, speed: float = 0.0, heading: float = 180.0) -> dict:
         """Natural periods, fit errors and long-wave limits (``ship-env vessel fit``'s JSON)."""
