@@ -11,6 +11,10 @@
    preset, beside the forward-speed BEM values of issue 16 (Capytaine's approximate
    forward-speed solution on the same hull; roll with 7.5 % critical damping added).
 3. The rational model's fit errors and state counts at the same cases.
+4. docs/img/dd963_forward_speed_rao.png: the DD-963's heave, pitch and roll RAOs at 6.4 m/s
+   head seas and 4.72 m/s, 135 deg: ours (zero-speed data at the encounter frequency)
+   against the forward-speed BEM databases (dd963_wigley_u6.4, _u4.72: Capytaine's
+   forward_speed solution on the 1600-panel mesh).
 """
 
 from __future__ import annotations
@@ -81,8 +85,42 @@ def main() -> int:
                        + f" | {model.linear.n_states} |")
     text = "\n".join(out) + "\n"
     write_atomic(ROOT / "docs" / "tables" / "vessel_checks.md", text)
+    forward_speed_figure(dd963, ROOT / "docs" / "img" / "dd963_forward_speed_rao.png")
     sys.stdout.write(text)
     return 0
+
+
+def forward_speed_figure(vessel, path: Path) -> None:
+    """Ours against the forward-speed BEM databases, |RAO| per metre of wave amplitude."""
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from ship_env.vessels.database import packaged
+
+    cases = (("dd963_wigley_u6.4", 6.4, 180.0), ("dd963_wigley_u4.72", 4.72, 135.0))
+    figure = Figure(figsize=(10, 6.5), layout="constrained")
+    axes = figure.subplots(len(cases), 3, squeeze=False)
+    for row, (name, speed, heading) in enumerate(cases):
+        bem = packaged(name)
+        w = bem.frequencies[(bem.frequencies >= 0.2) & (bem.frequencies <= 1.6)]
+        theirs = bem.motion_rao(heading, roll_damping=0.075, point=bem.cog)[np.isin(bem.frequencies, w)]
+        ours = vessel.exact_rao(w, speed, heading)
+        k = w**2 / 9.80665
+        for col, (dof, label, scale) in enumerate(((2, "heave (m/m)", np.ones_like(w)),
+                                                   (4, "pitch / k", 1.0 / k), (3, "roll / k", 1.0 / k))):
+            ax = axes[row, col]
+            ax.plot(w, np.abs(ours[:, dof]) * scale, label="ours (zero-speed data at w_e)")
+            ax.plot(w, np.abs(theirs[:, dof]) * scale, "--", label="forward-speed BEM")
+            ax.set_title(f"{label}, {speed:g} m/s, {heading:g} deg", fontsize=9)
+            ax.set_xlabel("wave frequency (rad/s)")
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=110)
+    write_atomic(path, buffer.getvalue())
 
 
 if __name__ == "__main__":

@@ -229,3 +229,30 @@ def test_env_checkers_seeding_and_pickling_with_every_preset(vessel: str, extra:
     clone = pickle.loads(pickle.dumps(env))
     a, b = env.step(0)[0], clone.step(0)[0]
     np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("group, speed, heading, motions, reference", [
+    # Issue 16's forward-speed BEM (Capytaine on the same hull), sea state 5, 0.24-1.6 rad/s:
+    # heave m, pitch deg at the papers' case; heave, pitch and roll (7.5 % damping) at the envs'.
+    ("heave-pitch", 6.4, 180.0, ("heave", "pitch"), (0.20, 0.59)),
+    ("heave-pitch", 4.72, 135.0, ("heave", "pitch"), (0.30, 0.76)),
+    ("sway-roll-yaw", 4.72, 135.0, ("roll",), (1.32,)),
+])
+def test_exported_model_against_forward_speed_bem(tmp_path, group, speed, heading, motions, reference) -> None:
+    """From `ship-env export-model --vessel dd963`: heave and pitch std within 40 % of the
+    forward-speed BEM, roll within a factor 0.7-1.8 (issue 16's bounds)."""
+    import scipy.linalg
+
+    from agents.cli import main
+
+    out = tmp_path / "m.npz"
+    assert main(["export-model", "--vessel", "dd963", "--group", group, "--speed", str(speed),
+                 "--heading", str(heading), "--out", str(out)]) == 0
+    data = np.load(out)
+    P = scipy.linalg.solve_continuous_lyapunov(data["A"], -data["B"] @ data["B"].T)
+    names = list(data["output_names"])
+    for motion, ref in zip(motions, reference):
+        c = data["C"][names.index(motion)]
+        std = float(np.sqrt(c @ P @ c)) * (1.0 if motion == "heave" else 180.0 / np.pi)
+        low, high = (0.7, 1.8) if motion == "roll" else (0.6, 1.4)
+        assert low * ref <= std <= high * ref, (motion, std, ref)
