@@ -9,8 +9,7 @@ Each has the papers' speed and heading as its default case (OTC 4388 appendix).
 from __future__ import annotations
 
 from ship_env.sea import SeaState, papers_sea_filter
-from ship_env.sea import sea_filter as fitted_sea_filter
-from ship_env.vessels.presets import DATA_PRESETS, PRESETS, SEA_FILTER_ORDER, check_vessel, data_vessel
+from ship_env.vessels.presets import DATA_PRESETS, PRESETS, check_vessel, data_vessel_model
 from ship_env.vessels.dd963 import heave_pitch_model, sway_roll_yaw_model
 from ship_env.vessels.relative import relative_motion_model
 from ship_env.vessels.semisub import semisub_heave_pitch_model
@@ -59,7 +58,7 @@ def build_model(group: str, sea: SeaState, speed: float | None = None, heading: 
     ``sea_filter`` (a LinearModel) replaces the sea filter built for ``sea`` (not for "relative").
     ``vessel``: the papers' DD-963 (default, the studies' own), or a data vessel
     (:mod:`ship_env.vessels.presets`: "dd963", "s175" or a file) for the groups
-    "heave-pitch" and "sway-roll-yaw": its model has all five motions, with the
+    "heave-pitch" and "sway-roll-yaw": its model has the group's motions, with the
     least-squares sea filter unless ``sea_filter`` is given.
     """
     speed, heading = group_case(group, speed, heading)
@@ -70,9 +69,7 @@ def build_model(group: str, sea: SeaState, speed: float | None = None, heading: 
             raise ValueError(f"vessel = {vessel!r} is not valid with group = {group!r}: data vessels "
                              f"({', '.join(DATA_PRESETS)} or a file) take the groups heave-pitch and sway-roll-yaw; "
                              "the semisub and relative groups are their own models")
-        if sea_filter is None:
-            sea_filter = fitted_sea_filter(sea, speed, heading, order=SEA_FILTER_ORDER)
-        return data_vessel(vessel).model(sea, speed, heading, sea_filter=sea_filter, motions=GROUPS[group])
+        return data_vessel_model(vessel, sea, speed, heading, sea_filter_model=sea_filter, motions=GROUPS[group])
     if group == "semisub":
         return semisub_heave_pitch_model(sea, heading=heading, speed=speed, sea_filter=sea_filter)
     if group == "relative":

@@ -30,7 +30,7 @@ from ship_env.vessels.readers import read_mss, read_vessel
 from ship_env.vessels.semisub import semisub_model
 from ship_env.vessels.vessel import Vessel, VesselSize
 
-__all__ = ["DATA_PRESETS", "PRESETS", "check_vessel", "data_vessel", "vessel_model"]
+__all__ = ["DATA_PRESETS", "PRESETS", "check_vessel", "data_vessel", "data_vessel_model", "vessel_model"]
 
 PRESETS: dict[str, str] = {
     "dd963": "DD-963, BEM database of a Wigley hull with its main dimensions (Capytaine 3.0, zero speed)",
@@ -103,5 +103,14 @@ def vessel_model(spec: str, sea: SeaState, speed: float, heading: float) -> Any:
         return six_dof_model(sea, speed, heading)
     if spec == "semisub":
         return semisub_model(sea, heading, speed)
-    return data_vessel(spec).model(sea, speed, heading,
-                                   sea_filter=sea_filter(sea, speed, heading, order=SEA_FILTER_ORDER))
+    return data_vessel_model(spec, sea, speed, heading)
+
+
+def data_vessel_model(spec: str, sea: SeaState, speed: float, heading: float, *, sea_filter_model=None,
+                      motions: Any = None) -> Any:
+    """A data vessel's model in ``sea``: the least-squares sea filter of order
+    :data:`SEA_FILTER_ORDER` (or ``sea_filter_model``) in front of the fitted ``motions``
+    (default all five)."""
+    if sea_filter_model is None:
+        sea_filter_model = sea_filter(sea, speed, heading, order=SEA_FILTER_ORDER)
+    return data_vessel(spec).model(sea, speed, heading, sea_filter=sea_filter_model, motions=motions)
