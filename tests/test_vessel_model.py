@@ -13,7 +13,8 @@ from ship_env.vessels.fit import fit_rational, minimum_phase
 from ship_env.vessels.readers import read_mss
 from ship_env.vessels.vessel import FIT_BAND, Vessel, VesselSize
 
-S175 = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "vessels" / "s175.mat"
+# The MSS S-175 file the package ships (ship_env/data, the same bytes as shared/data/vessels).
+S175 = Path(__file__).resolve().parent.parent / "ship_env" / "data" / "s175.mat"
 CASES = [(0.0, 180.0), (4.7244, 135.0), (6.4, 180.0), (4.7244, 90.0)]
 
 
@@ -101,7 +102,6 @@ def test_stationary_std_equals_the_spectral_integral(name_: str, code: int, spee
             assert a == pytest.approx(b, rel=0.03 if name_ == "dd963" else 0.05), (name_, name)
 
 
-@pytest.mark.skipif(not S175.exists(), reason="the MSS S-175 data in shared/ is absent")
 def test_s175_from_mss_data() -> None:
     vessel = Vessel.from_database(read_mss(S175), VesselSize(175.0, 25.4, 9.5), name="s175")
     report = vessel.fit_report(0.0, 180.0)

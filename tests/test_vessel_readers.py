@@ -14,8 +14,8 @@ from ship_env.extras import MissingExtraError
 from ship_env.vessels.database import rigid_body_inertia
 from ship_env.vessels.readers import MSS_TO_OURS, read_capytaine, read_mss, read_vessel
 
-S175 = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "vessels" / "s175.mat"
-needs_s175 = pytest.mark.skipif(not S175.exists(), reason=f"{S175} (the MSS S-175 data in shared/) is absent")
+# The MSS S-175 file the package ships (ship_env/data, the same bytes as shared/data/vessels).
+S175 = Path(__file__).resolve().parent.parent / "ship_env" / "data" / "s175.mat"
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +23,6 @@ def s175():
     return read_mss(S175)
 
 
-@needs_s175
 def test_s175_particulars_and_axes(s175) -> None:
     assert s175.mass == pytest.approx(2.461e7, rel=1e-3)
     assert s175.cog[2] == pytest.approx(9.55 - 9.5, abs=1e-3)      # KG - T: G 5 cm above the waterline
@@ -34,7 +33,6 @@ def test_s175_particulars_and_axes(s175) -> None:
     assert s175.hydrostatic_stiffness[2, 2] > 0
 
 
-@needs_s175
 def test_s175_long_wave_limits_in_our_conventions(s175) -> None:
     """Heave follows long waves in phase (MSS: 180 deg, z down); pitch follows the slope, bow down = -i k."""
     w, k = s175.frequencies, s175.frequencies**2 / s175.g
@@ -51,7 +49,6 @@ def test_s175_long_wave_limits_in_our_conventions(s175) -> None:
     assert np.angle(beam[j, 1], deg=True) == pytest.approx(-90.0, abs=10.0)
 
 
-@needs_s175
 def test_s175_response_matches_shipx_own_rao(s175) -> None:
     """The RAO solved from A, B, C, F agrees with ShipX's own motion RAO, which is given at G.
 
@@ -86,7 +83,6 @@ def test_bad_files_name_what_is_wrong(tmp_path: Path) -> None:
         read_vessel(tmp_path / "v.csv")
 
 
-@needs_s175
 def test_speed_slot_is_checked(s175) -> None:
     with pytest.raises(ValueError, match="speed_index"):
         read_mss(S175, speed_index=9)
