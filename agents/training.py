@@ -23,8 +23,8 @@ from ship_env.checks import check_choice
 from ship_env.extras import MissingExtraError, require_extra
 from ship_env.motion import PREDICTORS as ENV_PREDICTORS
 
-__all__ = ["ALGOS", "DEFAULT_ENV", "ENVS", "HYPERPARAMS", "PREDICTORS", "MissingExtraError", "TrainConfig",
-           "load_model", "make_env", "train", "versions"]
+__all__ = ["ALGOS", "DEFAULT_ENV", "ENVS", "HYPERPARAMS", "NORM_EPSILON", "PREDICTORS", "MissingExtraError",
+           "TrainConfig", "fold_normalization", "load_model", "make_env", "train", "versions"]
 
 #: The ship-env tasks: the ids ship_env registers with Gymnasium, in its order. Training,
 #: the RL Zoo settings (agents.zoo) and the command line's --env offer these.
@@ -66,6 +66,10 @@ class TrainConfig:
     checkpoint_freq: int = 50_000        # env steps between checkpoints
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     hyperparams: dict[str, Any] = field(default_factory=dict)
+    #: Observation normalization (SB3 VecNormalize, running mean and std, PPO only): the
+    #: saved model.zip and best_model.zip have it folded into their first layers, so they
+    #: take the env's observations as they are (fold_normalization).
+    normalize_obs: bool = False
     notes: list[str] = field(default_factory=list)
 
     #: Evaluation episodes use seeds from here on: far from training's seed + i streams.
@@ -85,6 +89,8 @@ class TrainConfig:
             self.notes.append("sac needs a Box action space: set continuous=True (vertical-speed command)")
         if self.algo == "dqn" and continuous:
             raise ValueError("--algo dqn needs Discrete actions; drop continuous=True (or use sac/ppo)")
+        if self.normalize_obs and self.algo != "ppo":
+            raise ValueError(f"observation normalization is offered for ppo only, got algo {self.algo!r}")
         self.hyperparams = {**HYPERPARAMS[self.algo], **self.hyperparams}
         return self
 
@@ -97,6 +103,55 @@ def make_env(config: TrainConfig, n_envs: int, seed: int) -> Any:
 
     kwargs = {**config.env_kwargs, "predictor": config.predictor}
     return VecMonitor(make_sb3_vec_env(config.env, n_envs=n_envs, seed=seed, **kwargs))
+
+
+#: VecNormalize's epsilon (obs = (x - mean) / sqrt(var + eps)), in the env's scaled units:
+#: entries that hardly vary (a fixed sea's forecast std is constant) map to about 0 instead
+#: of to float noise times 1e4, and folding them into a layer stays well conditioned.
+NORM_EPSILON = 1e-2
+
+
+def fold_normalization(model: Any, mean: Any, var: Any, epsilon: float = NORM_EPSILON) -> dict[str, Any]:
+    """The state dict of ``model``'s policy with observation normalization folded in.
+
+    A PPO MlpPolicy that saw ``(x - mean) / sqrt(var + epsilon)`` (VecNormalize without
+    clipping) computes the same actions and values from raw ``x`` when each first linear
+    layer ``W z + b`` becomes ``(W / s) x + (b - W (mean / s))``, s = sqrt(var + epsilon).
+    Returns the new state dict (the model is not changed); load it with
+    ``model.policy.load_state_dict``."""
+    import torch
+
+    policy = model.policy
+    s = torch.as_tensor((var + epsilon) ** 0.5, dtype=torch.float32)
+    m = torch.as_tensor(mean, dtype=torch.float32)
+    state = {k: v.clone() for k, v in policy.state_dict().items()}
+    nets = ["mlp_extractor.policy_net.0", "mlp_extractor.value_net.0"]
+    for prefix in nets:
+        if f"{prefix}.weight" not in state:
+            raise ValueError(f"cannot fold the normalization: the policy has no {prefix} linear layer "
+                             "(an MlpPolicy with a non-empty net_arch has)")
+        w, b = state[f"{prefix}.weight"], state[f"{prefix}.bias"]
+        state[f"{prefix}.weight"] = w / s
+        state[f"{prefix}.bias"] = b - (w / s) @ m
+    return state
+
+
+def _save_folded(model: Any, venv: Any, path: Path) -> None:
+    """Save ``model`` with ``venv``'s (a VecNormalize) running statistics folded in, atomically."""
+    original = {k: v.clone() for k, v in model.policy.state_dict().items()}
+    model.policy.load_state_dict(fold_normalization(model, venv.obs_rms.mean, venv.obs_rms.var, venv.epsilon))
+    try:
+        save_model_atomic(model, path)
+    finally:
+        model.policy.load_state_dict(original)
+
+
+def _normalized(venv: Any, training: bool) -> Any:
+    """``venv`` in VecNormalize (observations only, no clipping: foldable exactly)."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    return VecNormalize(venv, training=training, norm_obs=True, norm_reward=False, clip_obs=float("inf"),
+                        epsilon=NORM_EPSILON)
 
 
 def _algorithms() -> dict[str, Any]:
@@ -133,7 +188,8 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
           verbose: int = 0) -> Path:
     """Train; returns the path of the final model (out/model.zip). Also writes
     out/config.json, out/best_model.zip and out/evaluations.npz (EvalCallback) and
-    out/checkpoints/.
+    out/checkpoints/ (with ``normalize_obs``: out/vecnormalize.pkl, and the checkpoints
+    unfolded beside their statistics).
 
     Raises MissingExtraError (an ImportError, one line naming the ``rl`` extra) when
     stable-baselines3 or torch is not installed."""
@@ -154,12 +210,27 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
 
     env = make_env(config, config.n_envs, config.seed)
     eval_env = make_env(config, min(config.eval_episodes, 16), config.seed + TrainConfig.EVAL_SEED_OFFSET)
+    if config.normalize_obs:  # EvalCallback copies the training statistics to eval_env before each evaluation
+        env, eval_env = _normalized(env, training=True), _normalized(eval_env, training=False)
     every = lambda steps: max(1, steps // config.n_envs)  # noqa: E731  callbacks count vector steps
+    on_best = None
+    if config.normalize_obs:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class SaveFoldedBest(BaseCallback):
+            """Re-saves best_model.zip with the statistics it was evaluated with folded in."""
+
+            def _on_step(self) -> bool:
+                _save_folded(self.model, env, out / "best_model.zip")
+                return True
+
+        on_best = SaveFoldedBest()
     callbacks = [
         EvalCallback(eval_env, n_eval_episodes=config.eval_episodes, eval_freq=every(config.eval_freq),
-                     log_path=str(out), best_model_save_path=str(out), deterministic=True, verbose=verbose),
+                     log_path=str(out), best_model_save_path=str(out), deterministic=True, verbose=verbose,
+                     callback_on_new_best=on_best),
         CheckpointCallback(save_freq=every(config.checkpoint_freq), save_path=str(out / "checkpoints"),
-                           name_prefix="model", verbose=verbose),
+                           name_prefix="model", save_vecnormalize=config.normalize_obs, verbose=verbose),
     ]
     if progress is not None:
         callbacks.append(_progress_callback(progress))
@@ -167,7 +238,11 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
     model = cls("MlpPolicy", env, seed=config.seed, verbose=verbose, device="cpu", **config.hyperparams)
     model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks))
     path = out / "model.zip"
-    save_model_atomic(model, path)
+    if config.normalize_obs:
+        _save_folded(model, env, path)
+        env.save(str(out / "vecnormalize.pkl"))  # the statistics, for resuming; model.zip has them folded in
+    else:
+        save_model_atomic(model, path)
     env.close()
     eval_env.close()
     return path

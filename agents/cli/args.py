@@ -21,6 +21,7 @@ __all__ = [
     "add_env_argument", "add_json_argument", "add_out_argument", "add_sea_arguments",
     "check_noise", "emit_json", "finite_float", "number_list", "output_directory", "output_file", "parse_channels",
     "positive_float", "positive_int", "progress_bar", "sea_from_args", "sea_kwargs", "sea_state", "sea_state_list",
+    "sea_state_range",
     "split_list",
 ]
 
@@ -137,21 +138,85 @@ def sea_state_list(name: str) -> Callable[[str], list[int]]:
 
 # --------------------------------------------------------------------------- shared options
 
-def add_sea_arguments(parser: argparse.ArgumentParser, defaults: dict[str, float] | None = None) -> None:
+def _fixed_or_range(name: str, low: float, high: float, unit: str,
+                    low_open: bool = False) -> Callable[[str], float | tuple[float, float]]:
+    """argparse type for option ``name``: one number (a fixed sea) or ``LOW,HIGH`` (a range
+    drawn uniformly per episode), each inside [low, high] (``low_open``: (low, high]),
+    LOW below HIGH; errors name the option, the value and the valid range."""
+    valid = f"{'(' if low_open else '['}{low:g}, {high:g}] {unit}"
+
+    def number(text: str, whole: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and (low < value if low_open else low <= value) and value <= high):
+            raise argparse.ArgumentTypeError(f"{name} must be a number or LOW,HIGH in {valid}, got {whole!r}")
+        return value
+
+    def parse(text: str) -> float | tuple[float, float]:
+        if "," not in text:
+            return number(text.strip(), text)
+        try:
+            parts = split_list(name, text, f"LOW,HIGH in {valid}")
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+        if len(parts) != 2:
+            raise argparse.ArgumentTypeError(f"{name} takes one number or LOW,HIGH (two numbers), got {text!r}")
+        lo, hi = (number(part, text) for part in parts)
+        if not lo < hi:
+            raise argparse.ArgumentTypeError(f"{name} {text!r}: LOW must be below HIGH (give one number for a "
+                                             "fixed sea)")
+        return (lo, hi)
+
+    return parse
+
+
+def sea_state_range(name: str) -> Callable[[str], tuple[int, int]]:
+    """argparse type for option ``name``: sea states ``LOW-HIGH`` (or one ``CODE``), 1..9, LOW <= HIGH."""
+    def parse(text: str) -> tuple[int, int]:
+        low_text, dash, high_text = text.partition("-")
+        low = _check_sea_state(name, low_text.strip() if dash else text)
+        high = _check_sea_state(name, high_text.strip()) if dash else low
+        if high < low:
+            raise argparse.ArgumentTypeError(f"{name} {text!r}: the first sea state must not exceed the second "
+                                             "(give LOW-HIGH, e.g. 4-7)")
+        return low, high
+
+    return parse
+
+
+def add_sea_arguments(parser: argparse.ArgumentParser, defaults: dict[str, float] | None = None,
+                      ranges: bool = False) -> None:
     """The one-sea overrides shared by every subcommand: --sea-state --hs --peak-period --heading --speed.
 
-    Without them the sea is ship_env's default sea state (5, the papers' case).
+    Without them the sea is ship_env's default sea state (5, the papers' case). ``ranges``
+    (``ship-env train``): --hs and --peak-period also take ``LOW,HIGH`` and --sea-states
+    ``LOW-HIGH`` is added: random seas, each env drawing its own sea every episode
+    (:func:`sea_kwargs` turns them into the envs' ``(low, high)`` keywords).
     """
     from ship_env.envs.config import DEFAULT_SEA_STATE
+    from ship_env.sea.state import HS_RANGE, PEAK_PERIOD_RANGE
 
     defaults = defaults or {}
     group = parser.add_argument_group(f"sea (defaults: sea state {DEFAULT_SEA_STATE}, the papers' case)")
     group.add_argument("--sea-state", type=sea_state("--sea-state"), default=None, metavar="CODE",
                        help=f"sea-state code 1-9 (sets Hs and peak period; default {DEFAULT_SEA_STATE})")
-    group.add_argument("--hs", type=positive_float("--hs"), default=None, metavar="M",
-                       help="significant wave height, m (overrides --sea-state)")
-    group.add_argument("--peak-period", type=positive_float("--peak-period"), default=None, metavar="S",
-                       help="spectral peak period, s (overrides --sea-state)")
+    if ranges:
+        group.add_argument("--sea-states", type=sea_state_range("--sea-states"), default=None, metavar="LOW-HIGH",
+                           help="random seas: Hs and peak period drawn uniformly per env and episode between the "
+                                "smallest and largest of these sea states' (e.g. 4-7: Hs 1.88-7.5 m, Tp 8.7-15 s)")
+        group.add_argument("--hs", type=_fixed_or_range("--hs", *HS_RANGE, "m", low_open=True), default=None,
+                           metavar="M|LOW,HIGH",
+                           help="significant wave height, m, or a range drawn per episode (overrides --sea-state(s))")
+        group.add_argument("--peak-period", type=_fixed_or_range("--peak-period", *PEAK_PERIOD_RANGE, "s"),
+                           default=None, metavar="S|LOW,HIGH",
+                           help="spectral peak period, s, or a range drawn per episode (overrides --sea-state(s))")
+    else:
+        group.add_argument("--hs", type=positive_float("--hs"), default=None, metavar="M",
+                           help="significant wave height, m (overrides --sea-state)")
+        group.add_argument("--peak-period", type=positive_float("--peak-period"), default=None, metavar="S",
+                           help="spectral peak period, s (overrides --sea-state)")
     group.add_argument("--heading", type=finite_float("--heading"), default=defaults.get("heading"),
                        metavar="DEG", help="wave heading relative to the ship, deg: 180 head, 90 beam, 0 following")
     group.add_argument("--speed", type=finite_float("--speed"), default=defaults.get("speed"), metavar="M/S",
@@ -248,10 +313,33 @@ def sea_from_args(args: argparse.Namespace):
     return SeaState(hs=hs, peak_period=peak_period)
 
 
-def sea_kwargs(args: argparse.Namespace) -> dict[str, float]:
-    """Env keywords for the sea options that were given (the env's defaults otherwise)."""
-    kwargs = {}
-    if args.sea_state is not None or args.hs is not None or args.peak_period is not None:
+def sea_kwargs(args: argparse.Namespace) -> dict[str, Any]:
+    """Env keywords for the sea options that were given (the env's defaults otherwise).
+
+    With :func:`add_sea_arguments`' ``ranges``, ``hs`` and ``peak_period`` may be
+    ``(low, high)`` pairs (m, s): --sea-states LOW-HIGH spans the smallest to the largest
+    Hs and peak period of those codes, and --hs / --peak-period override either.
+    ValueError if --sea-state and --sea-states are both given."""
+    from ship_env.sea import SeaState
+
+    kwargs: dict[str, Any] = {}
+    codes = getattr(args, "sea_states", None)
+    ranged = any(isinstance(v, tuple) for v in (args.hs, args.peak_period))
+    if codes is not None or ranged:
+        if codes is not None and args.sea_state is not None:
+            raise ValueError("give --sea-state (one sea) or --sea-states (random seas), not both")
+        if codes is not None:
+            seas = [SeaState.from_code(code) for code in range(codes[0], codes[1] + 1)]
+            hs_span = (min(s.hs for s in seas), max(s.hs for s in seas))
+            tp_span = (min(s.peak_period for s in seas), max(s.peak_period for s in seas))
+        else:
+            base = sea_from_args(argparse.Namespace(sea_state=args.sea_state, hs=None, peak_period=None))
+            hs_span, tp_span = base.hs, base.peak_period
+        pick = lambda given, span: span if given is None else given  # noqa: E731
+        hs, tp = pick(args.hs, hs_span), pick(args.peak_period, tp_span)
+        kwargs.update(hs=hs if not isinstance(hs, tuple) or hs[0] < hs[1] else hs[0],
+                      peak_period=tp if not isinstance(tp, tuple) or tp[0] < tp[1] else tp[0])
+    elif args.sea_state is not None or args.hs is not None or args.peak_period is not None:
         sea = sea_from_args(args)
         kwargs.update(hs=sea.hs, peak_period=sea.peak_period)
     if args.heading is not None:

@@ -40,6 +40,11 @@ def run(args: argparse.Namespace) -> int:
     env_id = args.env or config.get("env", DEFAULT_ENV)
     env_kwargs = {**config.get("env_kwargs", {}), **sea_kwargs(args)}
     predictor = config.get("predictor", TrainConfig.predictor)
+    ranged = [k for k in ("hs", "peak_period", "heading", "speed") if isinstance(env_kwargs.get(k), (list, tuple))]
+    if ranged:
+        raise ValueError(f"the model was trained on random seas ({', '.join(f'{k} {env_kwargs[k]}' for k in ranged)}); "
+                         "evaluate it on one sea: give --sea-state, or --hs and --peak-period (and --heading, "
+                         "--speed for those ranges), or use `ship-env benchmark --model` on a grid")
     probe = bench.make_vector_env(env_id, 1, env_kwargs, predictor)
     cfg = probe.unwrapped.config
     sea = bench.Sea(float(cfg.hs), float(cfg.peak_period), float(cfg.heading), float(cfg.speed))

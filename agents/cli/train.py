@@ -5,7 +5,9 @@ evaluations.npz), checkpoints (checkpoints/), a progress bar on stderr, a fixed 
 and the run's configuration in config.json beside model.zip (all in --out, which is
 replaced as a whole when training ends: an interrupted run leaves the previous one). SAC needs
 continuous actions: on ShipLanding-v0 it sets continuous=True itself (and says so);
-DQN needs the Discrete(2) default.
+DQN needs the Discrete(2) default. Random seas: ``--sea-states 4-7`` (or ``--hs LOW,HIGH``,
+``--peak-period LOW,HIGH``) gives each env its own Hs and peak period, drawn uniformly
+every episode (the envs' ``(low, high)`` keywords; config.json records the ranges).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ HELP = "train PPO / DQN / SAC on ShipLanding-v0 or CraneTransfer-v0"
 
 #: What a run writes to --out (agents.training.train, SB3's callbacks), replaced as a set;
 #: other files in the directory are kept.
-OWNED = ("config.json", "model.zip", "best_model.zip", "evaluations.npz", "checkpoints")
+OWNED = ("config.json", "model.zip", "best_model.zip", "evaluations.npz", "checkpoints", "vecnormalize.pkl")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -50,9 +52,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"episodes per evaluation (default {default.eval_episodes})")
     parser.add_argument("--checkpoint-freq", type=positive_int("--checkpoint-freq"), default=default.checkpoint_freq,
                         help=f"env steps between checkpoints (default {default.checkpoint_freq})")
+    parser.add_argument("--normalize-obs", action=argparse.BooleanOptionalAction, default=default.normalize_obs,
+                        help="ppo: normalize observations by their running mean and std (SB3 VecNormalize), folded "
+                             f"into the saved models' first layers (default {'on' if default.normalize_obs else 'off'})")
     parser.add_argument("--continuous", action="store_true",
                         help="ShipLanding-v0 with a vertical-speed command (Box) instead of hold/commit")
-    add_sea_arguments(parser)
+    add_sea_arguments(parser, ranges=True)
     add_vessel_argument(parser, None)
     add_world_argument(parser)
     add_json_argument(parser)
@@ -72,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     config = TrainConfig(algo=args.algo, env=args.env, predictor=args.predictor, timesteps=args.timesteps,
                          seed=args.seed, n_envs=args.n_envs, eval_freq=args.eval_freq,
                          eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
-                         env_kwargs=env_kwargs).validate()
+                         env_kwargs=env_kwargs, normalize_obs=args.normalize_obs).validate()
     for note in config.notes:
         print(f"ship-env train: note: {note}", file=sys.stderr)
     started = time.perf_counter()
