@@ -3,11 +3,18 @@
 Depends only on numpy, scipy and filterpy, and takes plain matrices, so it
 forecasts a real ship's measured motion as well as a simulated one.
 
+Record predictors (:mod:`predictors.interface`: feed samples, read forecast means and
+stds at chosen horizons): :class:`Persistence`, :class:`Sinusoid`,
+:class:`Autoregressive`, :class:`KalmanAdapter` (a :class:`KalmanPredictor`) and
+:class:`IdentifiedKalman` (a model identified from the record).
+
 Model: x' = A x + B w1 (unit white noise; intensity BBt = B B'), sampled every
 dt s with exact discretization, measured as y_k = H x_k + v_k, v_k ~ N(0, R).
 """
 
 from .adaptive import AdaptivePredictor
+from .autoregressive import ARModel, Autoregressive, fit_ar
+from .baselines import Persistence, Sinusoid
 from .curves import (
     mismatched_error_pct,
     monte_carlo_error_pct,
@@ -16,18 +23,31 @@ from .curves import (
 )
 from .discretize import discretize, van_loan
 from .forecast import Forecaster, KalmanPredictor
+from .interface import Forecast, PastErrors, Predictor
 from .kalman import StartupSchedule, SteadyStateKalman, TimeVaryingKalman
 from .modal import UpCrossingEstimator
+from .statespace import DiscreteForecaster, IdentifiedKalman, KalmanAdapter
 
 __all__ = [
+    "ARModel",
     "AdaptivePredictor",
+    "Autoregressive",
+    "DiscreteForecaster",
+    "Forecast",
     "Forecaster",
+    "IdentifiedKalman",
+    "KalmanAdapter",
     "KalmanPredictor",
+    "PastErrors",
+    "Persistence",
+    "Predictor",
+    "Sinusoid",
     "StartupSchedule",
     "SteadyStateKalman",
     "TimeVaryingKalman",
     "UpCrossingEstimator",
     "discretize",
+    "fit_ar",
     "mismatched_error_pct",
     "monte_carlo_error_pct",
     "predictable_horizon",
