@@ -4,9 +4,11 @@ Depends only on numpy, scipy and filterpy, and takes plain matrices, so it
 forecasts a real ship's measured motion as well as a simulated one.
 
 Record predictors (:mod:`predictors.interface`: feed samples, read forecast means and
-stds at chosen horizons): :class:`Persistence`, :class:`Sinusoid`,
-:class:`Autoregressive`, :class:`KalmanAdapter` (a :class:`KalmanPredictor`) and
-:class:`IdentifiedKalman` (a model identified from the record).
+stds at chosen horizons): :class:`~predictors.baselines.Persistence`,
+:class:`~predictors.baselines.Sinusoid`, :class:`~predictors.autoregressive.Autoregressive`,
+:class:`~predictors.statespace.KalmanAdapter` (a
+:class:`~predictors.forecast.KalmanPredictor`) and
+:class:`~predictors.statespace.IdentifiedKalman` (a model identified from the record).
 
 Model: x' = A x + B w1 (unit white noise; intensity BBt = B B'), sampled every
 dt s with exact discretization, measured as y_k = H x_k + v_k, v_k ~ N(0, R).

@@ -1,7 +1,7 @@
 """Kalman predictors behind the record interface: a given model, or one identified from the record.
 
 :class:`KalmanAdapter` runs an existing :class:`~predictors.forecast.KalmanPredictor`
-(a ship model's steady-state filter) unchanged; :class:`IdentifiedKalman` identifies
+(a ship model's steady-state filter) unchanged; :class:`~predictors.statespace.IdentifiedKalman` identifies
 a state-space model from the first minutes of a record that has no ship model, then
 runs a steady-state Kalman filter on it.
 
@@ -38,8 +38,8 @@ IDENTIFIED_R_FRACTION = 1e-6
 class _StateSpacePredictor(Predictor):
     """A steady-state (optionally start-up scheduled) filter with forecasts, fed sample by sample.
 
-    Subclasses call :meth:`_bind` with the filter, and implement
-    :meth:`_mean_and_table_std` and :meth:`_std_for`.
+    Subclasses call ``_bind`` with the filter, and implement ``_mean_and_table_std`` and
+    ``_std_for``.
     """
 
     def _bind(self, kalman_filter: SteadyStateKalman, startup: StartupSchedule | None,
@@ -193,20 +193,22 @@ class IdentifiedKalman(_StateSpacePredictor):
     dt, channels, horizons, outputs : as :class:`~predictors.interface.Predictor`
         (``outputs`` a subset of the channels).
     identify_seconds : length of the record's start the model is identified from, s.
-    max_order, criterion : the VAR's highest order and its order criterion (:func:`fit_ar`).
+    max_order, criterion : the VAR's highest order and its order criterion
+        (:func:`~predictors.autoregressive.fit_ar`).
 
     Identification: the first ``identify_seconds`` of samples (all channels) are fitted
     by a vector autoregression ``y_t - mu = sum_{k<=p} Phi_k (y_{t-k} - mu) + e_t``,
-    ``e_t ~ N(0, Sigma)``, by least squares (:func:`fit_ar`; rows with gaps left out),
-    its order p chosen by AIC or BIC up to ``max_order``. It is written in companion
-    form: state ``x_t = [y_t - mu, ..., y_{t-p+1} - mu]`` (n = p m), ``Ad`` the companion
-    matrix, ``Qd = E_1 Sigma E_1'``, measurement ``H = E_1'`` (the newest block) with
-    ``R = IDENTIFIED_R_FRACTION`` times each channel's variance (the VAR models the
-    measurement as recorded, noise included; R only keeps the Riccati equation well
-    posed). A steady-state Kalman filter on that model then runs from the record's start
-    (the identification samples too) and forecasts ``H Ad^s x + mu``, with the Riccati
-    error covariance as its std. The model is not refitted. Until the identification
-    window is complete the forecast is NaN. Gaps: see the module docstring.
+    ``e_t ~ N(0, Sigma)``, by least squares (:func:`~predictors.autoregressive.fit_ar`;
+    rows with gaps left out), its order p chosen by AIC or BIC up to ``max_order``. It
+    is written in companion form: state ``x_t = [y_t - mu, ..., y_{t-p+1} - mu]``
+    (n = p m), ``Ad`` the companion matrix, ``Qd = E_1 Sigma E_1'``, measurement
+    ``H = E_1'`` (the newest block) with ``R = IDENTIFIED_R_FRACTION`` times each
+    channel's variance (the VAR models the measurement as recorded, noise included; R
+    only keeps the Riccati equation well posed). A steady-state Kalman filter on that
+    model then runs from the record's start (the identification samples too) and
+    forecasts ``H Ad^s x + mu``, with the Riccati error covariance as its std. The model
+    is not refitted. Until the identification window is complete the forecast is NaN.
+    Gaps: see the module docstring.
     """
 
     def __init__(self, dt: float, channels: Sequence[str], horizons: Sequence[float] | np.ndarray,
@@ -224,6 +226,8 @@ class IdentifiedKalman(_StateSpacePredictor):
     def _reset(self) -> None:
         self._samples_so_far = np.full((self._identify_steps, self.n_channels), np.nan)
         self.model: ARModel | None = None
+        #: The identified discrete model (Ad, Qd, H, R); None until identified.
+        self.state_space: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._updates = 0
 
     def _step(self, y: np.ndarray) -> None:
@@ -252,7 +256,6 @@ class IdentifiedKalman(_StateSpacePredictor):
         variance = np.nanvar(samples, axis=0)
         R = np.diag(IDENTIFIED_R_FRACTION * np.maximum(variance, np.finfo(float).tiny))
         self.model = model
-        #: The identified discrete model (Ad, Qd, H, R), for inspection.
         self.state_space = (Ad, Qd, H, R)
         kalman_filter = SteadyStateKalman(Ad, Qd, H, R)
         self._forecaster = DiscreteForecaster(Ad, Qd, H[self._columns], self.horizon_steps)
