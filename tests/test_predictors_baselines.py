@@ -98,10 +98,11 @@ def test_sinusoid_fit_ignores_gaps():
     y = (0.8 * np.sin(0.7 * t))[:, None]
     gappy = y.copy()
     gappy[250:262] = np.nan
-    s = Sinusoid(DT, ["heave"], [3.0], window=30.0, refit_every=1)
+    s = Sinusoid(DT, ["heave"], [3.0], window=30.0, refit_every=4)
     mean = s.run(gappy).mean
-    # Forecasts issued when the window held the gap are still exact.
-    assert np.nanmax(np.abs(s.truth(y) - mean)[300:540]) < 1e-9
+    # Forecasts issued when the window held the gap are made, and still exact.
+    assert np.all(np.isfinite(mean[300:540]))
+    assert np.max(np.abs(s.truth(y) - mean)[300:540]) < 1e-9
 
 
 def test_run_equals_step_by_step_and_truth_lines_up():
