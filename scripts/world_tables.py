@@ -1,6 +1,6 @@
-"""How honest the forecast std is, per world: docs/tables/world_coverage.md.
+"""How honest the forecast std is, per world, and how far from the best: docs/tables/world_coverage.md, world_bound.md.
 
-    python scripts/world_tables.py            # prints the tables and writes the file (~2 min)
+    python scripts/world_tables.py            # prints the tables and writes the files (~3 min)
 
 For each world ("ideal", "realistic") and sea states 4-7, the landing env's motion core
 (ShipLanding-v0's point and condition on the DD-963 from BEM data, 4.72 m/s,
@@ -9,6 +9,11 @@ waves 135 deg; the world's truth, filter and calibration) runs ``ENVS`` envs for
 horizon is compared with the truth that follows. Reported: rms error (% of the rms
 motion), and the fraction of outcomes inside the +-1 sd and +-2 sd intervals the agent
 observes (68.3 % and 95.4 % if the std means what it says).
+
+docs/tables/world_bound.md sets the realistic world's rms errors beside the bound: the
+optimal linear predictor from the same sensors with the sea's exact directional
+statistics known (``predictor="optimal"``, :func:`ship_env.motion.field.optimal_predictor`;
+its theoretical error, which simulation reproduces: tests/test_wiener.py).
 """
 
 from __future__ import annotations
@@ -21,9 +26,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from ship_env.envs.config import TaskConfig  # noqa: E402
 from ship_env.files import write_atomic  # noqa: E402
 from ship_env.motion import WORLDS  # noqa: E402
+from ship_env.motion.field import OPTIMAL_MEMORY_S, optimal_predictor  # noqa: E402
 from ship_env.studies.worlds import forecast_quality  # noqa: E402
+from ship_env.vessels.particulars import FLIGHT_DECK_SPOT  # noqa: E402
 
 SEA_STATES = (4, 5, 6, 7)
 ENVS = 16
@@ -35,6 +43,7 @@ OUT = ROOT / "docs" / "tables" / "world_coverage.md"
 #: README's compact table: per world and horizon, the coverage furthest from its target
 #: over the four quantities and sea states 4-7.
 HEADLINE = ROOT / "docs" / "tables" / "world_coverage_headline.md"
+BOUND = ROOT / "docs" / "tables" / "world_bound.md"
 
 
 def measure(world: str, sea_state: int) -> dict[str, np.ndarray]:
@@ -43,6 +52,33 @@ def measure(world: str, sea_state: int) -> dict[str, np.ndarray]:
     stack = lambda key: np.array([q[key][name] for name in QUANTITIES]).T  # noqa: E731
     return {"horizons": np.asarray(q["horizons_s"]), "error": stack("error_pct"), "one": stack("coverage_1sd"),
             "two": stack("coverage_2sd")}
+
+
+def bound(sea_state: int) -> np.ndarray:
+    """(H, 4) the realistic world's optimal predictor's rms error, % of the rms motion (theory)."""
+    config = TaskConfig(world="realistic", sea_state=sea_state, vessel=VESSEL).motion_config(FLIGHT_DECK_SPOT)
+    best = optimal_predictor(config)
+    return 100.0 * best.error_std[1:] / best.target_std[None, :]
+
+
+def bound_table(results: dict, bounds: dict, horizons: np.ndarray) -> str:
+    """Per quantity and horizon: the realistic world's error beside the bound, per sea state."""
+    lines = ["# The realistic world's forecasts against the optimal predictor", "",
+             "`python scripts/world_tables.py` (this file: docs/tables/world_bound.md). ShipLanding-v0's motion core "
+             "in the realistic world (the DD-963 from BEM data at the landing spot, 4.72 m/s, waves 135 deg, "
+             "Mitsuyasu s_max = 10, hull vibration). rms forecast error, % of the rms motion: *filter*, the "
+             f"world's predictor (sea estimated on line), measured over {ENVS} envs x {STEPS} steps; *bound*, the "
+             "optimal linear predictor from the same sensors knowing the sea's exact directional statistics "
+             f"({OPTIMAL_MEMORY_S:g} s of past; theory, which simulation reproduces).", ""]
+    for q, name in enumerate(QUANTITIES):
+        lines += [f"## {name}", "",
+                  "| horizon (s) | " + " | ".join(f"SS{c} filter | SS{c} bound" for c in SEA_STATES) + " |",
+                  "|---:|" + "---:|---:|" * len(SEA_STATES)]
+        for h, horizon in enumerate(horizons):
+            cells = [f"{results['realistic', c]['error'][h, q]:.0f} | {bounds[c][h, q]:.0f}" for c in SEA_STATES]
+            lines.append(f"| {horizon:g} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
 
 
 def headline(results: dict, horizons: np.ndarray) -> str:
@@ -65,11 +101,15 @@ def main() -> int:
     from tqdm import tqdm
 
     results = {}
-    with tqdm(total=len(WORLDS) * len(SEA_STATES), desc="world coverage", unit="sea") as bar:
+    bounds = {}
+    with tqdm(total=(len(WORLDS) + 1) * len(SEA_STATES), desc="world coverage", unit="sea") as bar:
         for world in WORLDS:
             for code in SEA_STATES:
                 results[world, code] = measure(world, code)
                 bar.update()
+        for code in SEA_STATES:
+            bounds[code] = bound(code)
+            bar.update()
     horizons = results[WORLDS[0], SEA_STATES[0]]["horizons"]
     lines = ["# Forecast error and coverage of the forecast std, per world", "",
              "`python scripts/world_tables.py` (this file: docs/tables/world_coverage.md). ShipLanding-v0's "
@@ -96,6 +136,7 @@ def main() -> int:
     text = "\n".join(lines)
     write_atomic(OUT, text)
     write_atomic(HEADLINE, headline(results, horizons))
+    write_atomic(BOUND, bound_table(results, bounds, horizons))
     sys.stdout.write(text)
     return 0
 

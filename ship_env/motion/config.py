@@ -20,7 +20,7 @@ from ship_env.vessels.presets import check_vessel
 
 __all__ = ["SeaRange", "MotionConfig", "world_settings"]
 
-PREDICTORS = ("kalman", "none", "oracle", "adaptive")
+PREDICTORS = ("kalman", "none", "oracle", "adaptive", "optimal")
 TRUTHS = ("state-space", "spectral")
 FILTER_DESIGNS = ("true", "nominal", "estimated")
 #: Where the task point's motion is measured from: "fixed" (earth-fixed: the deck's own
@@ -168,6 +168,9 @@ class MotionConfig:
         forecast times, s: positive, strictly increasing, multiples of dt.
     predictor
         "kalman" (filter forecasts), "none" (zeros), "oracle" (the truth) or
+        "optimal" (spectral truth, a fixed sea): the optimal linear predictor from the
+        same sensors, the sea's exact directional statistics known
+        (:func:`ship_env.motion.field.optimal_predictor`): the bound no predictor beats;
         "adaptive": a bank of steady-state filters designed around ``nominal_sea`` over
         modal frequencies (:func:`ship_env.motion.bank.bank_predictor`), weighted on line by their
         innovation likelihoods (MMAE); it starts each episode from the nominal filter's
@@ -286,6 +289,9 @@ class MotionConfig:
             set_(self, "swell_heading", check_real("swell_heading", self.swell_heading) % 360.0)
         if self.truth == "spectral":
             return
+        if self.predictor == "optimal":
+            raise ValueError("predictor = 'optimal' needs truth = 'spectral': on the state-space truth the "
+                             "filter for the true sea (predictor='kalman', filter_design='true') is optimal")
         needs = [name for name in ("spreading", "swell_spreading", "calibrate", "vibration") if getattr(self, name)]
         if self.sea_range is not None and self.sea_range.varies_shape:
             needs.append("sea_range.gamma/swell")

@@ -52,13 +52,14 @@ draws depends on N or on the other envs.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 
 from ship_env.motion.config import MotionConfig
 from ship_env.motion.designs import DesignCache, point_names
-from ship_env.sea import SeaState
+from ship_env.sea import SeaState, Spreading
 from ship_env.sea.encounter import encounter_frequencies
 from ship_env.simulate import MeasurementModel, energy_quantile_range, folded_coefficients, spectral_bin_edges
 from ship_env.vessels.response import response_table
@@ -127,20 +128,12 @@ class WaveFieldMotion:
         nh = self._n_horizons = len(self._steps)
         self._check_fixed_ship()
 
-        # ---- sensors: white noise of the filter's covariance, optionally the hull vibration
-        sensors = MeasurementModel(cfg.measured, dt=cfg.dt).scaled(cfg.noise_scale)
-        if cfg.vibration:
-            self._white = sensors.white_std.copy()
-            self._vib_std = sensors.vibration_std.copy()
-            disc = sensors.vibration_model.discretize(cfg.dt)
-            self._vib_Ad = disc.Ad.T.copy()                 # row-vector form: v' = v @ Ad'
-            self._vib_L = np.linalg.cholesky(disc.Qd).T
-            # Stationary std of (v, v'): the model has unit variance, so v' has std w_v.
-            self._vib_scale = np.array([1.0, sensors.vibration_frequency])
-        else:  # white noise with the filter's whole R: the vibration's variance as white
-            self._white = np.sqrt(np.diag(sensors.noise_covariance(cfg.dt)))
-            self._vib_std = np.zeros(m)
-            self._vib_scale = np.zeros(2)
+        # ---- sensors: white noise and, optionally, the hull vibration (coloured)
+        sensors = sensor_noise(cfg)
+        self._white, self._vib_std = sensors.white_std, sensors.vibration_std
+        self._vib_Ad = sensors.Ad.T.copy()                  # row-vector form: v' = v @ Ad'
+        self._vib_L = np.linalg.cholesky(sensors.Qd).T
+        self._vib_scale = sensors.stationary_std
         self._per_step = 3 * m                               # normals a step: white, vibration x 2
 
         # ---- buffers
@@ -165,7 +158,7 @@ class WaveFieldMotion:
         self.motion_std = np.zeros((N, 4))
         self._zeros = np.zeros((N, nh, 4))
         self._zeros.setflags(write=False)
-        self._predictor = _Predictor(self, N) if self._mode in ("kalman", "estimated") else None
+        self._predictor = _Predictor(self, N) if self._mode in ("kalman", "estimated", "optimal") else None
         if self._predictor is not None:
             self.forecast_std = self._predictor.std_out
         else:
@@ -174,6 +167,9 @@ class WaveFieldMotion:
     # ------------------------------------------------------------ set-up
     def _check_fixed_ship(self) -> None:
         cfg, r = self.config, self.config.sea_range
+        if self._mode == "optimal" and r is not None:
+            raise ValueError("predictor = 'optimal' needs a fixed sea (sea_range None): its weights come from "
+                             "the sea's exact statistics, computed once per sea")
         if r is None or self._mode not in ("kalman", "estimated"):
             return
         if r.heading[0] != r.heading[1] or r.speed[0] != r.speed[1]:
@@ -289,13 +285,7 @@ class WaveFieldMotion:
     def _draw_sea(self, i: int, rng: np.random.Generator) -> None:
         cfg = self.config
         if cfg.sea_range is None:
-            sea = cfg.sea
-            self.sea_params[i] = (sea.hs, sea.peak_period, cfg.heading % 360.0, cfg.speed)
-            swell = (np.nan, np.nan, np.nan) if not sea.has_swell else \
-                (sea.swell_hs, sea.swell_peak_period, cfg.heading % 360.0 if cfg.swell_heading is None
-                 else cfg.swell_heading % 360.0)
-            gamma = sea.gamma if sea.shape == "jonswap" else 1.0
-            self.sea_extra[i] = (gamma, *swell)
+            self.sea_params[i], self.sea_extra[i] = fixed_sea(cfg)
             return
         draw = cfg.sea_range.draw_sea(rng)
         self.sea_params[i] = draw[:4]
@@ -309,10 +299,8 @@ class WaveFieldMotion:
         # of a narrow-band motion's variance, e.g. roll, than M independent draws).
         u_dir = (np.argsort(np.argsort(U[3])) + U[2]) / M
         hs, tp, heading, speed = self.sea_params[i]
-        gamma, swell_hs, swell_tp, swell_heading = self.sea_extra[i]
-        wind = SeaState(hs, tp, shape="bretschneider" if gamma == 1.0 else "jonswap",
-                        gamma=1.0 if gamma == 1.0 else gamma)
-        swell = None if np.isnan(swell_hs) else SeaState(swell_hs, swell_tp, shape="jonswap", gamma=3.3)
+        (wind, _, spreading), *rest = sea_systems(self.sea_params[i], self.sea_extra[i], cfg)
+        swell, swell_heading, swell_spreading = rest[0] if rest else (None, None, None)
 
         def spectrum(w: np.ndarray) -> np.ndarray:
             s = wind.spectrum(w)
@@ -327,7 +315,6 @@ class WaveFieldMotion:
         amplitude = np.sqrt(2.0 * S * width)
         phase = 2.0 * np.pi * U[1]
         direction = np.full(M, heading)
-        spreading = cfg.spreading
         if swell is None:
             if spreading is not None:
                 direction = heading + np.degrees(spreading.sample(u_dir, omega, wind.modal_frequency))
@@ -341,7 +328,6 @@ class WaveFieldMotion:
             if spreading is None:
                 direction = np.where(is_wind, heading, swell_heading)
             else:
-                swell_spreading = cfg.swell_spreading
                 wind_dir = heading + np.degrees(spreading.sample(u_wind, omega, wind.modal_frequency))
                 swell_dir = swell_heading + np.degrees(swell_spreading.sample(u_swell, omega, swell.modal_frequency))
                 direction = np.where(is_wind, wind_dir, swell_dir)
@@ -461,7 +447,15 @@ class _Predictor:
         self.calibrate = bool(cfg.calibrate)
         speed, heading = motion._fixed_ship()
         ctx = motion._ctx
-        if motion._mode == "estimated":
+        self.optimal = None
+        if motion._mode == "optimal":
+            self.bank = None
+            self.optimal = optimal_predictor(cfg)
+            w = self.optimal.weights                        # (1 + H, 4, M, m), horizon 0 first
+            self.optimal_weights = np.ascontiguousarray(w.transpose(2, 3, 0, 1).reshape(-1, w.shape[0] * 4))
+            self.optimal_std = self.optimal.error_std[1:]
+            self.optimal_var0 = self.optimal.error_std[0] ** 2
+        elif motion._mode == "estimated":
             self.bank = ctx.bank(speed, heading)
             nominal = ctx.filter((cfg.nominal_sea, speed, heading))
             self.nominal_K = np.ascontiguousarray(nominal.K.T)
@@ -510,6 +504,8 @@ class _Predictor:
         nh, L = len(self.steps), self.L
         if self.bank is not None:
             self.x = self.bank.initial_state(n)
+        elif self.optimal is not None:
+            self.x = np.zeros((n, self.optimal.memory * self.optimal.n_measured))   # the past, newest first
         else:
             self.x = np.zeros((n, self.F.shape[0]))
         self.mean = np.zeros((n, nh, 4))
@@ -525,6 +521,12 @@ class _Predictor:
     # ---------------------------------------------------------------- filter
     def _filter(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
         """One update: state, forecast mean and std, the estimate now and its variance."""
+        if self.optimal is not None:
+            m = y.shape[1]
+            x = np.concatenate([y, x[:, :-m]], axis=1)
+            out = (x @ self.optimal_weights).reshape(len(x), -1, 4)    # horizon 0 (now) first
+            std = np.broadcast_to(self.optimal_std, out[:, 1:].shape)
+            return x, out[:, 1:], std, out[:, 0], np.broadcast_to(self.optimal_var0, (len(x), 4))
         if self.bank is None:
             x = x @ self.CLT + y @ self.KT
             mean = (x @ self.F).reshape(len(x), len(self.steps), 4)
@@ -644,6 +646,83 @@ class _Predictor:
                 getattr(self, name)[idle] = value
 
 
+@dataclass(frozen=True)
+class SensorNoise:
+    """The wave field's sensor noise per measured channel: white plus the coloured hull vibration.
+
+    ``y = truth + white_std e + vibration_std v``: e white, standard normal per sample; v
+    the unit-variance vibration process sampled every dt, its state (v, v') advancing as
+    ``x' = Ad x + w``, ``w ~ N(0, Qd)``, stationary std ``stationary_std`` (zeros, and
+    ``vibration_std`` zeros, without vibration: then ``white_std`` carries the whole R).
+    """
+
+    white_std: np.ndarray
+    vibration_std: np.ndarray
+    Ad: np.ndarray
+    Qd: np.ndarray
+    stationary_std: np.ndarray
+
+    def autocovariance(self, lags: int) -> np.ndarray:
+        """(lags, m, m) the noise's autocovariance E n(t + k) n(t)^T, k = 0 .. lags - 1 (diagonal)."""
+        m = self.white_std.size
+        out = np.zeros((lags, m, m))
+        diag = np.arange(m)
+        out[0, diag, diag] = self.white_std**2
+        if np.any(self.vibration_std):
+            P = np.diag(self.stationary_std**2)
+            corr = np.empty(lags)
+            for k in range(lags):  # (Ad^k P)[0, 0]: the vibration's own autocovariance
+                corr[k] = P[0, 0]
+                P = self.Ad @ P
+            out[:, diag, diag] += corr[:, None] * self.vibration_std**2
+        return out
+
+
+def sensor_noise(cfg: MotionConfig) -> SensorNoise:
+    """The sensors of ``cfg.measured``: the filter's white noise and, with ``cfg.vibration``, the vibration."""
+    sensors = MeasurementModel(cfg.measured, dt=cfg.dt).scaled(cfg.noise_scale)
+    disc = sensors.vibration_model.discretize(cfg.dt)
+    if cfg.vibration:
+        # The model has unit variance, so the stationary std of (v, v') is (1, w_v).
+        return SensorNoise(sensors.white_std.copy(), sensors.vibration_std.copy(), disc.Ad, disc.Qd,
+                           np.array([1.0, sensors.vibration_frequency]))
+    # White noise with the filter's whole R: the vibration's variance as white.
+    m = len(cfg.measured)
+    return SensorNoise(np.sqrt(np.diag(sensors.noise_covariance(cfg.dt))), np.zeros(m), disc.Ad, disc.Qd,
+                       np.zeros(2))
+
+
+def fixed_sea(cfg: MotionConfig) -> tuple[np.ndarray, np.ndarray]:
+    """A fixed sea's (sea_params, sea_extra) as :func:`sea_systems` takes them (``cfg.sea``, no range)."""
+    sea = cfg.sea
+    swell = (np.nan, np.nan, np.nan) if not sea.has_swell else \
+        (sea.swell_hs, sea.swell_peak_period, cfg.heading % 360.0 if cfg.swell_heading is None
+         else cfg.swell_heading % 360.0)
+    gamma = sea.gamma if sea.shape == "jonswap" else 1.0
+    return (np.array([sea.hs, sea.peak_period, cfg.heading % 360.0, cfg.speed], float),
+            np.array([gamma, *swell], float))
+
+
+def sea_systems(sea_params: np.ndarray, sea_extra: np.ndarray,
+                cfg: MotionConfig) -> list[tuple[SeaState, float, Spreading | None]]:
+    """An env's sea as its systems: the wind sea and, where there is one, the swell.
+
+    Each as (its SeaState, long-crested; its mean relative heading, deg; its spreading or
+    None for long-crested). ``sea_params`` (hs m, peak period s, heading deg, speed m/s)
+    and ``sea_extra`` (JONSWAP gamma or 1 for Bretschneider, swell Hs m, swell peak
+    period s, swell heading deg; NaN without swell) as :class:`WaveFieldMotion` holds them.
+    """
+    hs, tp, heading, _ = (float(v) for v in sea_params)
+    gamma, swell_hs, swell_tp, swell_heading = (float(v) for v in sea_extra)
+    wind = SeaState(hs, tp, shape="bretschneider" if gamma == 1.0 else "jonswap",
+                    gamma=1.0 if gamma == 1.0 else gamma)
+    systems = [(wind, heading, cfg.spreading)]
+    if not np.isnan(swell_hs):
+        swell = SeaState(swell_hs, swell_tp, shape="jonswap", gamma=3.3)
+        systems.append((swell, swell_heading, cfg.swell_spreading if cfg.spreading is not None else None))
+    return systems
+
+
 def check_motion_args(config: Any, n_envs: Any) -> int:
     """A motion core's arguments: a MotionConfig and N >= 1 (TypeError / ValueError otherwise)."""
     if not isinstance(config, MotionConfig):
@@ -671,6 +750,36 @@ def check_active(active: Any, n_envs: int) -> np.ndarray:
     if active.dtype != bool or active.shape != (n_envs,):
         raise ValueError(f"active must be a boolean array of shape ({n_envs},), got {active.dtype} {active.shape}")
     return active
+
+
+#: Past, s, the optimal predictor weighs: its error is within 1 % of a 60 s memory's at
+#: every horizon (the roll resonance's slow decay sets it; docs/worlds.md).
+OPTIMAL_MEMORY_S = 40.0
+_OPTIMAL_CACHE: dict[tuple, Any] = {}
+
+
+def optimal_predictor(config: MotionConfig) -> Any:
+    """The optimal linear predictor (:class:`predictors.wiener.FiniteMemoryWiener`) of config's fixed sea.
+
+    Its weights come from the field's exact autocovariance
+    (:func:`ship_env.motion.covariance.field_autocovariance`) with OPTIMAL_MEMORY_S of
+    past and the horizons 0 (the estimate now) and ``config.horizons``; cached per
+    config (a few seconds to build; at most 16 kept).
+    """
+    from predictors.wiener import FiniteMemoryWiener
+    from ship_env.motion.covariance import field_autocovariance
+
+    key = (config.vessel, config.sea, config.heading, config.speed, config.point, config.dt, config.horizons,
+           config.measured, config.noise_scale, config.spreading, config.swell_spreading, config.swell_heading,
+           config.vibration)
+    if key not in _OPTIMAL_CACHE:
+        memory = int(round(OPTIMAL_MEMORY_S / config.dt))
+        steps = [0, *config.horizon_steps]
+        autocov, noise = field_autocovariance(config, memory + steps[-1])
+        if len(_OPTIMAL_CACHE) >= 16:
+            _OPTIMAL_CACHE.pop(next(iter(_OPTIMAL_CACHE)))
+        _OPTIMAL_CACHE[key] = FiniteMemoryWiener(autocov, noise, 4, steps, memory)
+    return _OPTIMAL_CACHE[key]
 
 
 def _predictor_mode(config: MotionConfig) -> str:

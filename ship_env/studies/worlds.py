@@ -24,13 +24,14 @@ __all__ = ["forecast_quality", "markdown_table"]
 def forecast_quality(world: str, sea_state: int | None = None, *, hs: float | None = None,
                      peak_period: float | None = None, heading: float | None = None, speed: float | None = None,
                      vessel: str | None = None, n_envs: int = 16, steps: int = 1500, seed: int = 0,
-                     progress: Callable[[int], Any] | None = None) -> dict[str, Any]:
+                     progress: Callable[[int], Any] | None = None, **env_kwargs: Any) -> dict[str, Any]:
     """Forecast error and coverage per horizon and quantity in ``world`` (JSON-ready).
 
     The sea and ship keywords are the envs' (None: the env's default); ``steps`` at the
     envs' dt (0.1 s). Returns ``world``, ``vessel``, ``sea`` (hs m, peak_period s,
     heading deg, speed m/s), ``horizons_s``, ``quantities`` and, per quantity, lists over
-    the horizons: ``error_pct``, ``coverage_1sd``, ``coverage_2sd`` (%).
+    the horizons: ``error_pct``, ``coverage_1sd``, ``coverage_2sd`` (%). Further keywords
+    go to the env's config as they are (e.g. ``predictor="optimal"``, ``calibrate=False``).
     """
     from ship_env.envs.config import TaskConfig
 
@@ -42,7 +43,7 @@ def forecast_quality(world: str, sea_state: int | None = None, *, hs: float | No
         kwargs["heading"] = heading
     if speed is not None:
         kwargs["speed"] = speed
-    config = TaskConfig(**kwargs)
+    config = TaskConfig(**kwargs, **env_kwargs)
     motion = deck_motion(config.motion_config(FLIGHT_DECK_SPOT), n_envs)
     motion.reset([np.random.default_rng([seed, i]) for i in range(n_envs)])
     sq = in1 = in2 = 0.0
