@@ -229,33 +229,33 @@ def sea_signature(motion: Any, i: int) -> str:
     return hashlib.sha1(np.ascontiguousarray(rounded).tobytes()).hexdigest()[:12]
 
 
-def make_vector_env(env_id: str, num_envs: int, env_kwargs: dict[str, Any], predictor: str = "kalman") -> Any:
+def make_vector_env(env_id: str, num_envs: int, env_kwargs: dict[str, Any], predictor: str | None = None) -> Any:
     """The batched env of one cell (no autoreset: the harness resets each slot itself)."""
     import gymnasium as gym
     from gymnasium.vector import AutoresetMode
 
     import ship_env  # noqa: F401  registers the ids
 
-    kwargs = {**env_kwargs, "predictor": predictor}
+    kwargs = dict(env_kwargs) if predictor is None else {**env_kwargs, "predictor": predictor}
     return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
                         autoreset_mode=AutoresetMode.DISABLED, **kwargs)
 
 
 def run_cell(env_id: str, sea: Sea, cell: int, contestants_for: Callable[[TaskSpec], list[Contestant]],
              episodes: int, seed: int = 0, slots: int = 64, env_kwargs: dict[str, Any] | None = None,
-             progress: Callable[[int], Any] | None = None, predictor: str = "kalman") -> list[Episode]:
+             progress: Callable[[int], Any] | None = None, predictor: str | None = None) -> list[Episode]:
     """Run ``episodes`` episodes per contestant in one sea; returns one Episode per run.
 
     ``contestants_for(spec)`` builds the agents for this cell's env. ``slots``: envs per
     agent (the batch width). ``progress(n)`` is called with finished episodes.
-    ``predictor``: the env's (views need one with forecasts: "kalman" or "adaptive")."""
+    ``predictor``: the env's (None: its world's forecasts; views need an env with forecasts)."""
     width = max(1, min(slots, episodes))
     kwargs = {**(env_kwargs or {}), **sea.env_kwargs()}
     probe = make_vector_env(env_id, 1, kwargs, predictor)
     spec = TaskSpec.from_env(probe)
     probe.close()
     contestants = contestants_for(spec)
-    if predictor not in VIEW_PREDICTORS and any(c.view != NATIVE for c in contestants):
+    if predictor is not None and predictor not in VIEW_PREDICTORS and any(c.view != NATIVE for c in contestants):
         raise ValueError(f"views need an env with forecasts: predictor in {VIEW_PREDICTORS}, got {predictor!r}")
     n_agents = len(contestants)
     venv = make_vector_env(env_id, n_agents * width, kwargs, predictor)
@@ -525,7 +525,7 @@ def plot_wait(episodes: Sequence[Episode], seas: Sequence[Sea], title: str) -> A
 
 
 def example_timeline(env_id: str, sea: Sea, agent_text: str, seed: int, env_kwargs: dict[str, Any] | None = None,
-                     tail_s: float = 4.0, predictor: str = "kalman") -> dict[str, Any]:
+                     tail_s: float = 4.0, predictor: str | None = None) -> dict[str, Any]:
     """One episode of a rule agent on a single env, recorded for the timeline plot.
 
     Returns arrays over time (s): true deck z and vz at the task point, measured z, body
@@ -534,7 +534,8 @@ def example_timeline(env_id: str, sea: Sea, agent_text: str, seed: int, env_kwar
 
     import ship_env  # noqa: F401
 
-    env = gym.make(env_id, predictor=predictor, **{**(env_kwargs or {}), **sea.env_kwargs()})
+    kwargs = {**(env_kwargs or {}), **sea.env_kwargs()}
+    env = gym.make(env_id, **(kwargs if predictor is None else {**kwargs, "predictor": predictor}))
     spec = TaskSpec.from_env(env)
     contestant = rule_contestant(agent_text, spec)
     task = env.unwrapped.task
@@ -638,11 +639,12 @@ class BenchmarkResult:
 def run_benchmark(env_id: str, seas: Sequence[Sea], agents: Sequence[str] = DEFAULT_AGENTS,
                   models: dict[str, Path] | None = None, episodes: int = 100, seed: int = 0, slots: int = 64,
                   env_kwargs: dict[str, Any] | None = None, progress: Callable[[int], Any] | None = None,
-                  predictor: str = "kalman") -> BenchmarkResult:
+                  predictor: str | None = None) -> BenchmarkResult:
     """Run every agent (rule names, optionally 'name:key=value,...') and model over the seas.
 
-    ``predictor`` "kalman" or "adaptive": every agent observes a view of that env (models
-    trained on "kalman" observe "adaptive" forecasts unchanged: same layout). Another
+    ``predictor`` None (the world's forecasts: "kalman" ideal, "wiener" realistic), or one
+    with forecasts ("kalman", "adaptive", "wiener"): every agent observes a view of that env
+    (models trained on one observe another's forecasts unchanged: same layout). Another
     predictor: the env is built with it and models observe it natively (``ship-env
     evaluate``); rule agents then need their own views and are refused."""
     models = dict(models or {})
@@ -655,7 +657,7 @@ def run_benchmark(env_id: str, seas: Sequence[Sea], agents: Sequence[str] = DEFA
             raise ValueError(f"unknown agent {name!r}; rule agents: {sorted(RULE_AGENTS)} (models: --model NAME=FILE)")
 
     def contestants_for(spec: TaskSpec) -> list[Contestant]:
-        native = predictor not in VIEW_PREDICTORS
+        native = predictor is not None and predictor not in VIEW_PREDICTORS
         return ([rule_contestant(a, spec) for a in agents]
                 + [model_contestant(n, Path(p), spec, native=native) for n, p in models.items()])
 

@@ -69,6 +69,7 @@ class TaskSpec:
     descent_rate: float | None = None          # m/s (landing); None: read "hoist_speed" from obs
     lift_height: float | None = None           # m (lift)
     continuous: bool = False                   # Box action space (landing's continuous=True)
+    time_limit_s: float | None = None          # s: the episode's truncation (the waiting limit); None: none
 
     @property
     def obs_dim(self) -> int:
@@ -87,6 +88,9 @@ class TaskSpec:
         operation = getattr(cfg, "operation", None)
         kind = "lift" if operation == "lift" else "descent"
         descent_rate = getattr(cfg, "descent_rate", None) if operation is None else None
+        steps = getattr(u, "max_episode_steps", None)
+        if steps is None and getattr(env, "spec", None) is not None:
+            steps = env.spec.max_episode_steps
         return cls(
             env_id=env_id, kind=kind, slices=dict(u.observation_layout), scale=np.asarray(u.observation_scale, float),
             horizons=tuple(cfg.horizons), dt=float(cfg.dt), point=tuple(task.point), measured=tuple(cfg.measured),
@@ -94,6 +98,7 @@ class TaskSpec:
             max_pitch=task.limits.max_pitch, descent_rate=descent_rate,
             lift_height=getattr(cfg, "lift_height", None) if kind == "lift" else None,
             continuous=bool(getattr(cfg, "continuous", False)),
+            time_limit_s=None if steps is None else float(steps) * float(cfg.dt),
         )
 
     def without_forecasts(self) -> "TaskSpec":
@@ -467,16 +472,26 @@ class PredictiveAgent(RuleAgent):
     at the hoist speed v to lift_height. Safe when, for every t from the first horizon to
     the clearing time, mu_z(t) + k sigma_z(t) + clearance <= z0 + v t, and the deck's mean
     vz until the first horizon is below v (it moves away from the load at lift-off).
+
+    The deadline (``relax_s``): a timeout fails as surely as a hard contact, so when the
+    forecasts are uncertain (long horizons, seas the model only approximates) waiting for
+    a window safe at k sigma can cost more than it saves. Over the last ``relax_s`` before
+    the latest commitment that still makes contact (or clears) within the episode's time
+    limit, the margin shrinks linearly from k to 0 (the forecast mean's own window):
+    k_eff = k min(1, (time_limit - time_waited - time_needed) / relax_s), time_needed the
+    mean time to contact (h - mu_z) / r or to clear. ``relax_s = 0``, or an env without a
+    time limit, keeps k throughout.
     """
 
     name = "predictive"
     view = "kalman"
 
     def __init__(self, spec: TaskSpec, k: float = 1.0, pad_s: float = 0.3, velocity_fraction: float = 1.0,
-                 clearance: float = 0.0, max_window_s: float = 40.0) -> None:
+                 clearance: float = 0.0, max_window_s: float = 40.0, relax_s: float = 20.0) -> None:
         super().__init__(spec)
-        for label, value in (("k", k), ("pad_s", pad_s), ("clearance", clearance)):
+        for label, value in (("k", k), ("pad_s", pad_s), ("clearance", clearance), ("relax_s", relax_s)):
             check_positive(label, value, allow_zero=True)
+        self.relax_s = float(relax_s)
         check_range("velocity_fraction", velocity_fraction, 0.0, 10.0, low_open=True)
         self.k, self.pad_s = float(k), float(pad_s)
         self.velocity_fraction, self.clearance = float(velocity_fraction), float(clearance)
@@ -501,12 +516,14 @@ class PredictiveAgent(RuleAgent):
         return self.safe_descent(obs), state
 
     def contact_window(self, height: np.ndarray, speed: np.ndarray, mu_z: np.ndarray,
-                       sd_z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                       sd_z: np.ndarray, k: np.ndarray | float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(N, G) bool mask of grid times at which contact is plausible, and (N,) whether
-        the latest plausible contact lies on the grid. height, speed (N,); mu_z, sd_z (N, G)."""
+        the latest plausible contact lies on the grid. height, speed (N,); mu_z, sd_z (N, G);
+        k the margin in stds (default self.k; (N, 1) per env)."""
+        k = self.k if k is None else k
         body = height[:, None] - speed[:, None] * self.t[None, :]
-        early = body <= mu_z + self.k * sd_z
-        late = body <= mu_z - self.k * sd_z
+        early = body <= mu_z + k * sd_z
+        late = body <= mu_z - k * sd_z
         g = self.t.size
         i_early = np.where(early.any(1), early.argmax(1), g)
         i_late = np.where(late.any(1), late.argmax(1), g - 1)
@@ -517,12 +534,22 @@ class PredictiveAgent(RuleAgent):
         window = (idx >= (i_early - 1 - pad)[:, None]) & (idx <= (i_late + pad)[:, None])
         return window, late.any(1)
 
+    def margin(self, obs: np.ndarray, time_needed: np.ndarray) -> np.ndarray:
+        """(N, 1) the margin in stds: k, shrinking to 0 over the last relax_s before the deadline."""
+        k = np.full((obs.shape[0], 1), self.k)
+        limit = self.spec.time_limit_s
+        if self.relax_s == 0.0 or limit is None or "time_waited" not in self.spec.slices:
+            return k
+        left = limit - self.spec.value(obs, "time_waited")[:, 0] - time_needed
+        return k * np.clip(left / self.relax_s, 0.0, 1.0)[:, None]
+
     def safe_descent(self, obs: np.ndarray) -> np.ndarray:
-        spec, k = self.spec, self.k
+        spec = self.spec
         mu, sd = self.on_grid(obs)
         height = spec.value(obs, "height")[:, 0]
         speed = spec.body_speed(obs)
-        window, bounded = self.contact_window(height, speed, mu[..., Z], sd[..., Z])
+        k = self.margin(obs, np.maximum(height - mu[:, 0, Z], 0.0) / np.maximum(speed, 1e-9))
+        window, bounded = self.contact_window(height, speed, mu[..., Z], sd[..., Z], k)
         closing = mu[..., VZ] + k * sd[..., VZ] + speed[:, None]
         bad = closing > self.velocity_fraction * spec.max_relative_velocity
         for q, limit in ((ROLL, spec.max_roll), (PITCH, spec.max_pitch)):
@@ -531,12 +558,13 @@ class PredictiveAgent(RuleAgent):
         return bounded & ~(bad & window).any(axis=1)
 
     def safe_lift(self, obs: np.ndarray) -> np.ndarray:
-        spec, k = self.spec, self.k
+        spec = self.spec
         mu, sd = self.on_grid(obs)
         v = spec.body_speed(obs)
         z0 = mu[:, 0, Z]                                               # the filter's estimate now
         load = z0[:, None] + v[:, None] * self.t[None, :]
         clear_time = (spec.lift_height - z0) / np.maximum(v, 1e-9)    # (N,) s until lift_height
+        k = self.margin(obs, np.maximum(clear_time, 0.0))
         first = spec.horizons[0]
         judged = (self.t[None, :] >= first - 1e-9) & (self.t[None, :] <= clear_time[:, None] + spec.dt)
         caught = mu[..., Z] + k * sd[..., Z] + self.clearance > load

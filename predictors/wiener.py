@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 import scipy.linalg
 
-__all__ = ["FiniteMemoryWiener"]
+__all__ = ["FiniteMemoryWiener", "WienerBank"]
 
 
 class FiniteMemoryWiener:
@@ -54,6 +54,8 @@ class FiniteMemoryWiener:
         (H, n_targets, M, m): ``q_hat(t + h_k) = sum_j weights[k, :, j] @ y(t - j)``.
     error_std
         (H, n_targets) the forecast error's standard deviation, in the targets' units.
+    error_cov
+        (H, n_targets, n_targets) the forecast errors' covariance.
     target_std
         (n_targets,) the targets' standard deviation.
     """
@@ -101,9 +103,10 @@ class FiniteMemoryWiener:
         solved = scipy.linalg.cho_solve(factor, rhs)                          # Sigma_yy^{-1} Sigma_yq
         H = self.horizon_steps.size
         self.weights = solved.reshape(M, m, H, nq).transpose(2, 3, 0, 1).copy()
-        explained = np.einsum("am,am->m", rhs, solved).reshape(H, nq)
+        r3, s3 = rhs.reshape(M * m, H, nq), solved.reshape(M * m, H, nq)
+        self.error_cov = R[0, :nq, :nq][None] - np.einsum("ahq,ahp->hqp", r3, s3)
         self.target_std = np.sqrt(np.diag(R[0, :nq, :nq]))
-        self.error_std = np.sqrt(np.maximum(self.target_std[None, :] ** 2 - explained, 0.0))
+        self.error_std = np.sqrt(np.maximum(np.einsum("hqq->hq", self.error_cov), 0.0))
 
     def predict(self, measurements: np.ndarray) -> np.ndarray:
         """Forecasts from a record: (n, T, m) measurements -> (n, T, H, n_targets).
@@ -123,3 +126,145 @@ class FiniteMemoryWiener:
         windows = np.lib.stride_tricks.sliding_window_view(y, M, axis=1)[..., ::-1]  # (n, T-M+1, m, M)
         out[:, M - 1:] = np.einsum("ntmj,hqjm->nthq", windows, self.weights, optimize=True)
         return out
+
+
+class WienerBank:
+    """The sea estimated on line: optimal predictors of a grid of seas, weighted by their likelihoods.
+
+    Each design g is a :class:`FiniteMemoryWiener` of one sea (heights x modal frequencies,
+    heights major) whose targets are the k forecast quantities followed by the m
+    measurements themselves (signal and noise), at horizon steps 0, 1 and the forecast
+    horizons: its one-step forecast of the measurements gives the innovation
+    ``y(t + 1) - y_hat_g``, whose Gaussian likelihood (its covariance: the design's
+    one-step error covariance of the measurements) updates the design's
+    probability (multiple-model adaptive estimation, Magill 1965), with a small per-step
+    probability of hopping to a neighbouring design along each grid axis (as
+    :class:`~predictors.adaptive.AdaptivePredictor` does) so a drifting sea can be followed.
+    Every design reads the same past (a finite-memory predictor has no state of its own),
+    so the bank's state is one measurement history plus G log-probabilities, and a design
+    can take over at any step without a transient. The forecast mean is the most probable
+    design's (mixing all G would cost G forecast products a step); its variance the
+    probability-weighted mean of the designs' (the sea's uncertainty in the std).
+
+    State (N, M m + G): the last M measurements, newest first, then the log-probabilities.
+    Likelihoods count only once the history is full.
+    """
+
+    def __init__(self, designs: Sequence[FiniteMemoryWiener], n_quantities: int, horizon_steps: Sequence[int],
+                 grid_shape: tuple[int, int], significant_heights: np.ndarray,
+                 modal_frequencies: np.ndarray, nominal_index: int, hop_probability: float = 1e-3) -> None:
+        if not designs:
+            raise ValueError("designs must hold at least one FiniteMemoryWiener")
+        G = len(designs)
+        first = designs[0]
+        M, m, k = first.memory, first.n_measured, int(n_quantities)
+        if first.n_targets != k + m:
+            raise ValueError(f"each design's targets must be the {k} quantities then the {m} measurements, "
+                             f"got n_targets = {first.n_targets}")
+        steps = [int(h) for h in horizon_steps]
+        index = {int(h): j for j, h in enumerate(first.horizon_steps)}
+        if 0 not in index or 1 not in index or any(h not in index for h in steps):
+            raise ValueError(f"each design needs horizon steps 0, 1 and {steps}, got {list(first.horizon_steps)}")
+        if int(np.prod(grid_shape)) != G:
+            raise ValueError(f"grid_shape {grid_shape} does not hold {G} designs")
+        if not 0 <= nominal_index < G:
+            raise ValueError(f"nominal_index = {nominal_index!r} is outside the valid range [0, {G})")
+        if not 0.0 <= hop_probability < 0.5:
+            raise ValueError(f"hop_probability = {hop_probability!r} is outside the valid range [0, 0.5)")
+        cols = [index[0]] + [index[h] for h in steps]
+        one = index[1]
+        # (M m, G (1 + H) k): forecasts of the quantities now and at each horizon, design-major.
+        self._forecast = np.stack([d.weights[cols][:, :k].transpose(2, 3, 0, 1).reshape(M * m, -1)
+                                   for d in designs])                          # (G, M m, (1 + H) k)
+        # (M m, G m): every design's one-step forecast of the measured signals.
+        self._one_step = np.concatenate([d.weights[one, k:].transpose(1, 2, 0).reshape(M * m, m)
+                                         for d in designs], axis=1)
+        S = np.stack([d.error_cov[one, k:, k:] for d in designs])                # (G, m, m)
+        self._white = np.linalg.inv(np.linalg.cholesky(S)).transpose(0, 2, 1)   # e S^-1 e' = |e @ W|^2
+        self._logdet = np.linalg.slogdet(S)[1]
+        self._std = np.stack([d.error_std[cols][:, :k] for d in designs])       # (G, 1 + H, k)
+        self._var = (self._std**2).reshape(G, -1)
+        self.memory, self.n_measurements, self.n_quantities = M, m, k
+        self.n_designs, self.grid_shape = G, (int(grid_shape[0]), int(grid_shape[1]))
+        self.nominal_index = int(nominal_index)
+        self.hop_probability = float(hop_probability)
+        self.significant_heights = np.asarray(significant_heights, dtype=float)
+        self.modal_frequencies = np.asarray(modal_frequencies, dtype=float)
+        self.state_size = M * m + G + 1
+
+    def initial_state(self, n_envs: int) -> np.ndarray:
+        """(N, state_size): an empty history (age 0), all probability on the nominal design but a 10 % spread."""
+        G = self.n_designs
+        x = np.zeros((int(n_envs), self.state_size))
+        logp = np.full(G, np.log(0.1 / max(G - 1, 1)))
+        logp[self.nominal_index] = np.log(0.9) if G > 1 else 0.0
+        x[:, self.memory * self.n_measurements:-1] = logp
+        return x
+
+    def step(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(N, state_size), (N, m) -> the new state: innovations, probabilities, history."""
+        Mm, m, G = self.memory * self.n_measurements, self.n_measurements, self.n_designs
+        history, logp, age = x[:, :Mm], x[:, Mm:Mm + G], x[:, -1]
+        out = np.empty_like(x)
+        innovation = y[:, None, :] - (history @ self._one_step).reshape(len(x), G, m)        # (N, G, m)
+        white = np.einsum("Ngm,gmj->Ngj", innovation, self._white)
+        loglik = -0.5 * (np.einsum("Ngj,Ngj->Ng", white, white) + self._logdet)
+        p = _normalised(logp)
+        p = grid_hop(p, self.grid_shape, self.hop_probability)
+        full = (age >= self.memory)[:, None]
+        new = np.log(np.maximum(p, 1e-300)) + np.where(full, loglik, 0.0)
+        new -= new.max(axis=1, keepdims=True)
+        out[:, Mm:Mm + G] = new - np.log(np.exp(new).sum(axis=1, keepdims=True))
+        out[:, :m] = y
+        out[:, m:Mm] = history[:, :-m]
+        out[:, -1] = age + 1
+        return out
+
+    def forecast(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Forecast mean (the most probable design's) and std (the designs' variances weighted by
+        their probabilities), each (N, 1 + H, k) (horizon 0 = now)."""
+        Mm, G, k = self.memory * self.n_measurements, self.n_designs, self.n_quantities
+        best = np.argmax(x[:, Mm:Mm + G], axis=1)
+        mean = np.empty((len(x), self._std.shape[1] * k))
+        for g in np.unique(best):                       # envs grouped by design: a few products a step
+            rows = np.flatnonzero(best == g)
+            mean[rows] = x[rows, :Mm] @ self._forecast[g]
+        std = np.sqrt(_normalised(x[:, Mm:Mm + G]) @ self._var)
+        return mean.reshape(len(x), -1, k), std.reshape(len(x), -1, k)
+
+    def probabilities(self, x: np.ndarray) -> np.ndarray:
+        """(N, G) the designs' probabilities."""
+        Mm = self.memory * self.n_measurements
+        return _normalised(x[:, Mm:Mm + self.n_designs])
+
+    def hs(self, x: np.ndarray) -> np.ndarray:
+        """(N,) the significant height the probabilities stand for (weighted mean of log Hs), m."""
+        return np.exp(self.probabilities(x) @ np.log(self.significant_heights))
+
+    def modal_frequency(self, x: np.ndarray) -> np.ndarray:
+        """(N,) the modal frequency the probabilities stand for (weighted mean in log), rad/s."""
+        return np.exp(self.probabilities(x) @ np.log(self.modal_frequencies))
+
+
+def _normalised(logp: np.ndarray) -> np.ndarray:
+    p = np.exp(logp - logp.max(axis=1, keepdims=True))
+    return p / p.sum(axis=1, keepdims=True)
+
+
+def grid_hop(p: np.ndarray, grid_shape: tuple[int, int], hop: float, hs_hop: float | None = None) -> np.ndarray:
+    """One step of a random walk on a 2-D grid of designs (reflecting ends), along each axis.
+
+    p (N, L F) probabilities, heights major; p_i <- (1 - 2e) p_i + e (p_{i-1} + p_{i+1})
+    along the modal frequencies (e = ``hop``) and the heights (e = ``hs_hop``, default hop).
+    """
+    L, F = grid_shape
+    cells = p.reshape(-1, L, F)
+    for axis, e, size in ((2, hop, F), (1, hop if hs_hop is None else hs_hop, L)):
+        if e <= 0 or size < 2:
+            continue
+        first = np.take(cells, [0], axis=axis)
+        last = np.take(cells, [size - 1], axis=axis)
+        left = np.concatenate([first, np.take(cells, range(size - 1), axis=axis)], axis=axis)
+        right = np.concatenate([np.take(cells, range(1, size), axis=axis), last], axis=axis)
+        cells = (1 - 2 * e) * cells + e * (left + right)
+    return cells.reshape(len(p), -1)

@@ -12,7 +12,7 @@ observes (68.3 % and 95.4 % if the std means what it says).
 
 docs/tables/world_bound.md sets the realistic world's rms errors beside the bound: the
 optimal linear predictor from the same sensors with the sea's exact directional
-statistics known (``predictor="optimal"``, :func:`ship_env.motion.field.optimal_predictor`;
+statistics known (``predictor="wiener"``, :func:`ship_env.motion.field.optimal_predictor`;
 its theoretical error, which simulation reproduces: tests/test_wiener.py).
 """
 

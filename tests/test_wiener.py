@@ -75,7 +75,7 @@ def test_optimal_predictor_in_the_wave_field_is_what_its_statistics_say() -> Non
     from ship_env.vessels.particulars import FLIGHT_DECK_SPOT
 
     cfg = TaskConfig(world="realistic", sea_state=6).motion_config(FLIGHT_DECK_SPOT)
-    cfg = dataclasses.replace(cfg, predictor="optimal", calibrate=False)
+    cfg = dataclasses.replace(cfg, predictor="wiener", calibrate=False)
     theory = optimal_predictor(cfg)
     # 32 envs x 4 min: lightly damped roll (7.5 % of critical) decorrelates slowly, so its
     # sample std scatters by a few % even then (seen: 3 % low at 32 x 5 min).
@@ -101,5 +101,33 @@ def test_optimal_predictor_in_the_wave_field_is_what_its_statistics_say() -> Non
 def test_optimal_predictor_needs_the_wave_field() -> None:
     from ship_env.motion import MotionConfig
 
-    with pytest.raises(ValueError, match="predictor = 'optimal' needs truth = 'spectral'"):
-        MotionConfig(predictor="optimal")
+    with pytest.raises(ValueError, match="predictor = 'wiener' needs truth = 'spectral'"):
+        MotionConfig(predictor="wiener")
+
+
+def test_bank_finds_the_design_of_the_process() -> None:
+    # Two designs, AR(1) with rho 0.5 and 0.95 (targets: the quantity, then the measurement
+    # itself); a record of the second: its probability goes to one and its forecast is used.
+    from predictors.wiener import WienerBank
+
+    sigma, steps, memory = 1.0, [0, 1, 3], 4
+    designs = []
+    for rho in (0.5, 0.95):
+        r = sigma**2 * rho ** np.arange(20)
+        auto = np.repeat(r[:, None, None], 9, axis=1).reshape(20, 3, 3)
+        designs.append(FiniteMemoryWiener(auto, np.zeros((1, 1, 1)), 2, steps, memory))
+    bank = WienerBank(designs, 1, [3], (1, 2), np.array([1.0, 1.0]), np.array([1.0, 2.0]), nominal_index=0)
+    rng = np.random.default_rng(3)
+    x = np.zeros((4, 600))
+    for t in range(1, 600):
+        x[:, t] = 0.95 * x[:, t - 1] + np.sqrt(1 - 0.95**2) * rng.standard_normal(4)
+    state = bank.initial_state(4)
+    assert np.allclose(bank.probabilities(state)[:, 0], 0.9)
+    for t in range(600):
+        state = bank.step(state, x[:, t, None])
+    assert np.all(bank.probabilities(state)[:, 1] > 0.99)
+    mean, std = bank.forecast(state)
+    np.testing.assert_allclose(mean[:, 1, 0], 0.95**3 * x[:, -1], atol=1e-9)   # the 0.95 design's forecast
+    # The std mixes the designs' variances by probability: the other's hop-fed 1e-3 weighs in.
+    np.testing.assert_allclose(std[:, 1, 0], np.sqrt(1 - 0.95**6), rtol=0.01)
+    assert bank.modal_frequency(state) == pytest.approx(2.0, rel=0.01)

@@ -65,9 +65,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hook", choices=HOOKS, default=None,
                         help="CraneTransfer-v0 only: the crane's hook 'fixed' (default) or on the semi-submersible "
                              "('semisub': judged on deck-minus-hook motion; speeds must be 0, the default then)")
-    parser.add_argument("--predictor", choices=VIEW_PREDICTORS, default="kalman",
-                        help="the env's forecasts: 'kalman' (the filter designed for each sea, default) or "
-                             "'adaptive' (a bank around --nominal-sea-state, weights learnt on line)")
+    parser.add_argument("--predictor", choices=VIEW_PREDICTORS, default=None,
+                        help="the env's forecasts (default: the world's, 'kalman' in the ideal world, 'wiener' in "
+                             "the realistic): 'kalman' (the filter designed for each sea; in the realistic world the "
+                             "bank of Kalman filters), 'adaptive' (a bank around --nominal-sea-state, weights learnt "
+                             "on line) or 'wiener' (realistic world: the optimal linear predictors, sea estimated)")
     parser.add_argument("--nominal-sea-state", type=sea_state("--nominal-sea-state"), default=None,
                         metavar="CODE", help="with --predictor adaptive: the sea the bank is designed around "
                                              "(sea-state code 1-9, default 5)")
@@ -172,6 +174,8 @@ def run(args: argparse.Namespace) -> int:
         command = "ship-env benchmark " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["benchmark"] else None
         if args.predictor == "adaptive":
             hook += f" predictor adaptive (nominal sea state {env_kwargs['nominal_sea']}),"
+        elif args.predictor is not None:
+            hook += f" predictor {args.predictor},"
         header = (f"## {args.env}:{hook} {episodes} episodes per agent and sea, seeds {args.seed}.."
                   f"{args.seed + episodes - 1} (common to every agent), {elapsed:.0f} s")
         example = None

@@ -67,7 +67,7 @@ TASK_ARGUMENT_ROWS = """\
     | `spreading` | None (the world's: Mitsuyasu s_max 10 in "realistic") | - | directional spreading: a number s_max of the Mitsuyasu cos-2s spreading (> 0), "long-crested", or a `ship_env.sea.Spreading` (spectral truth) |
     | `calibrate` | None (the world's) | - | scale the forecast std on line by the forecasts' realised errors (spectral truth) |
     | `vibration` | None (the world's) | - | the sensors see the 12 rad/s hull vibration as a coloured process (else as white noise of its variance; spectral truth) |
-    | `predictor` | "kalman" | - | "kalman": the filter designed for the episode's sea; "adaptive": a bank of filters around `nominal_sea` (below); "oracle": the true future; "none": no forecast blocks |
+    | `predictor` | None (the world's: ideal "kalman", realistic "wiener") | - | "kalman": the Kalman filter of `filter_design`'s sea; "wiener" (realistic world): the optimal linear predictor from the last 40 s of measurements for `filter_design`'s sea, its directional statistics known ("estimated": a bank over Hs and modal frequency; "true": the bound no predictor beats); "adaptive": a bank of filters around `nominal_sea` (below); "oracle": the true future; "none": no forecast blocks |
     | `horizons` | (0.5, 1, 2, 3, 4, 5, 6, 7, 8, 10) | s | forecast horizons: strictly increasing, whole multiples of `dt`, at most 60 s |
     | `filter_design` | None (the world's: "true" ideal, "estimated" realistic) | - | "true": the filter is designed for the episode's sea; "nominal": for `nominal_sea`; "estimated": the sea estimated on line by a bank of designs over Hs and modal frequency around `nominal_sea` (spectral truth) (kalman only) |
     | `nominal_sea` | None (= sea state 5) | - | the design sea of "nominal" and "adaptive": a SeaState or a code 1-9 |
@@ -162,7 +162,7 @@ class TaskConfig:
     spreading: Any = None
     calibrate: bool | None = None
     vibration: bool | None = None
-    predictor: str = "kalman"
+    predictor: str | None = None
     horizons: tuple[float, ...] = DEFAULT_HORIZONS
     filter_design: str | None = None
     nominal_sea: SeaState | int | None = None
@@ -205,7 +205,6 @@ class TaskConfig:
                              "peak_period, heading or speed) are Bretschneider, or JONSWAP with a gamma range")
         set_(self, "gamma", check_fixed_or_range("gamma", self.gamma, *GAMMA_RANGE))
         self._resolve_swell()
-        check_choice("predictor", self.predictor, PREDICTORS)
         self._resolve_world()
         set_(self, "dt", check_range("dt", self.dt, 0.0, 1.0, low_open=True))
         set_(self, "horizons", check_horizons(self.horizons, self.dt))
@@ -251,6 +250,11 @@ class TaskConfig:
         truth = preset["truth"] if self.truth is None else self.truth
         check_choice("truth", truth, TRUTHS)
         set_(self, "truth", truth)
+        predictor = self.predictor
+        if predictor is None:  # the world's forecasts: "wiener" runs on the wave field only
+            predictor = preset["predictor"] if truth == "spectral" or preset["truth"] == truth else "kalman"
+        check_choice("predictor", predictor, PREDICTORS)
+        set_(self, "predictor", predictor)
         design = self.filter_design
         if design is None:
             # A world's filter needs its truth: the estimated sea runs on the wave field only.

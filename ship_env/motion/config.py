@@ -20,7 +20,7 @@ from ship_env.vessels.presets import check_vessel
 
 __all__ = ["SeaRange", "MotionConfig", "world_settings"]
 
-PREDICTORS = ("kalman", "none", "oracle", "adaptive", "optimal")
+PREDICTORS = ("kalman", "none", "oracle", "adaptive", "wiener")
 TRUTHS = ("state-space", "spectral")
 FILTER_DESIGNS = ("true", "nominal", "estimated")
 #: Where the task point's motion is measured from: "fixed" (earth-fixed: the deck's own
@@ -168,9 +168,12 @@ class MotionConfig:
         forecast times, s: positive, strictly increasing, multiples of dt.
     predictor
         "kalman" (filter forecasts), "none" (zeros), "oracle" (the truth) or
-        "optimal" (spectral truth, a fixed sea): the optimal linear predictor from the
-        same sensors, the sea's exact directional statistics known
-        (:func:`ship_env.motion.field.optimal_predictor`): the bound no predictor beats;
+        "wiener" (spectral truth): the optimal linear predictor from the last 40 s of the
+        same sensors for the design sea's exact directional statistics (finite-memory
+        Wiener-Kolmogorov, :mod:`predictors.wiener`): with ``filter_design="true"`` (a
+        fixed sea) the bound no predictor beats; "nominal" for ``nominal_sea``;
+        "estimated" a bank of them over Hs and modal frequency weighted on line
+        (:func:`ship_env.motion.field.optimal_bank`), the realistic world's predictor;
         "adaptive": a bank of steady-state filters designed around ``nominal_sea`` over
         modal frequencies (:func:`ship_env.motion.bank.bank_predictor`), weighted on line by their
         innovation likelihoods (MMAE); it starts each episode from the nominal filter's
@@ -289,8 +292,8 @@ class MotionConfig:
             set_(self, "swell_heading", check_real("swell_heading", self.swell_heading) % 360.0)
         if self.truth == "spectral":
             return
-        if self.predictor == "optimal":
-            raise ValueError("predictor = 'optimal' needs truth = 'spectral': on the state-space truth the "
+        if self.predictor == "wiener":
+            raise ValueError("predictor = 'wiener' needs truth = 'spectral': on the state-space truth the "
                              "filter for the true sea (predictor='kalman', filter_design='true') is optimal")
         needs = [name for name in ("spreading", "swell_spreading", "calibrate", "vibration") if getattr(self, name)]
         if self.sea_range is not None and self.sea_range.varies_shape:
@@ -362,14 +365,16 @@ def world_settings(world: str) -> dict[str, object]:
 
     "realistic": the truth is a short-crested wave field (Mitsuyasu spreading with
     s_max = 10, Goda's value for wind seas; the swell's 25) through the vessel's exact
-    response; the ship estimates the sea on line (the bank over Hs and modal frequency
-    around the nominal sea), calibrates its forecast std on line, and its sensors see the
-    hull vibration as the coloured process it is.
+    response; the ship estimates the sea on line (a bank of optimal linear predictors over
+    Hs and modal frequency around the nominal sea, each knowing its sea's directional
+    statistics: predictor "wiener"), calibrates its forecast std on line, and its sensors
+    see the hull vibration as the coloured process it is.
     """
     if world not in WORLDS:
         raise ValueError(f"world = {world!r} is not valid; choose one of {list(WORLDS)}")
     if world == "ideal":
-        return {"truth": "state-space", "filter_design": "true", "spreading": None, "swell_spreading": None,
-                "calibrate": False, "vibration": False}
-    return {"truth": "spectral", "filter_design": "estimated", "spreading": Spreading("mitsuyasu", 10.0),
+        return {"truth": "state-space", "predictor": "kalman", "filter_design": "true", "spreading": None,
+                "swell_spreading": None, "calibrate": False, "vibration": False}
+    return {"truth": "spectral", "predictor": "wiener", "filter_design": "estimated",
+            "spreading": Spreading("mitsuyasu", 10.0),
             "swell_spreading": Spreading("mitsuyasu", 25.0), "calibrate": True, "vibration": True}

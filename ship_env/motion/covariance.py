@@ -17,25 +17,31 @@ noise autocovariance (white, plus the coloured hull vibration).
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Sequence
+
 import numpy as np
 
 from ship_env.motion.config import MotionConfig
 from ship_env.motion.designs import point_names
 from ship_env.motion.field import fixed_sea, sea_systems, sensor_noise
 from ship_env.sea.encounter import encounter_frequencies
+from ship_env.sea import SeaState
 from ship_env.simulate import energy_quantile_range
 from ship_env.vessels.response import response_table
 
-__all__ = ["field_autocovariance"]
+__all__ = ["field_autocovariance", "field_autocovariances"]
 
 #: Quadrature points whose weight is below this share of the total are dropped (far tails
 #: of the spreading: cos^20 at 135 deg off the mean is 5e-9).
 _NEGLIGIBLE = 1e-10
 _CHUNK = 8192
+#: Encounter-frequency bins the cross-spectra are gathered on, rad/s.
+_BIN = 0.002
 
 
-def field_autocovariance(config: MotionConfig, lags: int, *, n_frequencies: int = 1000,
-                         n_directions: int = 180) -> tuple[np.ndarray, np.ndarray]:
+def field_autocovariance(config: MotionConfig, lags: int, *, n_frequencies: int = 500,
+                         n_directions: int = 90) -> tuple[np.ndarray, np.ndarray]:
     """The truth's and the sensors' autocovariances of a wave-field world on a fixed sea.
 
     Parameters
@@ -48,58 +54,121 @@ def field_autocovariance(config: MotionConfig, lags: int, *, n_frequencies: int 
     n_frequencies, n_directions
         the quadrature grid: midpoints of equal bins over the field's frequency range and
         over (-pi, pi] about each system's mean direction (long-crested systems have one).
+        The defaults agree with 1000 x 180 to 0.1 % of the optimal forecast errors.
 
     Returns
     -------
     autocov
         (K, 4 + m, 4 + m) ``E w(t + k) w(t)^T`` of w = [z m, vz m/s, roll rad, pitch rad at
-        the task point, the m measured channels without noise].
+        the task point, the m measured channels without noise]: at lag 0 whole, at lags
+        k > 0 the columns of the measured channels (every w against the measurements:
+        what a predictor from them needs), the other entries NaN.
     noise_autocov
         (K, m, m) the measurement noise's.
     """
     if config.sea_range is not None:
         raise ValueError("field_autocovariance needs a fixed sea (sea_range None): the statistics of a "
                          "random sea depend on its draw")
+    return field_autocovariances(config, [config.sea], lags, n_frequencies=n_frequencies,
+                                 n_directions=n_directions)[0], sensor_noise(config).autocovariance(lags)
+
+
+def field_autocovariances(config: MotionConfig, seas: Sequence[SeaState], lags: int, *, n_frequencies: int = 500,
+                          n_directions: int = 90) -> list[np.ndarray]:
+    """:func:`field_autocovariance`'s autocov for each of several seas, config's ship and sensors otherwise.
+
+    One evaluation of the exact response serves them all (the costly part): the seas share
+    a frequency grid over the union of their ranges (``n_frequencies`` points per range's
+    width, at least that many) and the direction grid about the config's heading.
+    """
     for name, value, low in (("lags", lags, 1), ("n_frequencies", n_frequencies, 8), ("n_directions", n_directions, 8)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
             raise ValueError(f"{name} = {value!r} must be an integer >= {low}")
-    params, extra = fixed_sea(config)
-    speed = float(params[3])
-    systems = sea_systems(params, extra, config)
-
-    def spectrum(w: np.ndarray) -> np.ndarray:
-        return sum(sea.spectrum(w) for sea, _, _ in systems)
-
-    lo, hi = energy_quantile_range(spectrum, 1e-6, 1.0 - 1e-3)
-    width = (hi - lo) / n_frequencies
-    omega = lo + (np.arange(n_frequencies) + 0.5) * width
-    freqs, headings, weights = [], [], []
-    for sea, heading, spreading in systems:
-        S = sea.spectrum(omega) * width
-        if spreading is None:
-            freqs.append(omega)
-            headings.append(np.full(omega.size, heading))
-            weights.append(S)
-            continue
-        theta = -np.pi + (np.arange(n_directions) + 0.5) * (2.0 * np.pi / n_directions)
-        D = spreading.density(theta[None, :], omega[:, None], sea.modal_frequency)      # (F, n_dir)
-        D = D / D.sum(axis=1, keepdims=True)               # each frequency's directions hold its S exactly
-        freqs.append(np.repeat(omega, n_directions))
-        headings.append((heading + np.degrees(np.tile(theta, omega.size))) % 360.0)
-        weights.append((S[:, None] * D).ravel())
-    omega_p, heading_p, weight_p = (np.concatenate(v) for v in (freqs, headings, weights))
-    keep = weight_p > _NEGLIGIBLE * weight_p.sum()
-    omega_p, heading_p, weight_p = omega_p[keep], heading_p[keep], weight_p[keep]
+    speed = float(config.speed)
+    systems_of = []
+    for sea in seas:
+        params, extra = fixed_sea(dataclasses.replace(config, sea=sea, sea_range=None))
+        systems_of.append(sea_systems(params, extra, config))
+    ranges = [energy_quantile_range(lambda w, sy=sy: sum(sea.spectrum(w) for sea, _, _ in sy), 1e-6, 1.0 - 1e-3)
+              for sy in systems_of]
+    narrowest = min(hi - lo for lo, hi in ranges)
+    lo, hi = min(r[0] for r in ranges), max(r[1] for r in ranges)
+    count = int(np.ceil(n_frequencies * (hi - lo) / narrowest))
+    width = (hi - lo) / count
+    omega = lo + (np.arange(count) + 0.5) * width
+    theta = -np.pi + (np.arange(n_directions) + 0.5) * (2.0 * np.pi / n_directions)
+    # Points (omega, absolute heading) of every system of every sea; weights per sea.
+    point_index: dict[tuple[float, bool], int] = {}
+    blocks = []                                        # (omega (P,), heading (P,)) per distinct direction set
+    weights: list[list[tuple[int, np.ndarray]]] = []
+    for systems, (s_lo, s_hi) in zip(systems_of, ranges):
+        inside = (omega >= s_lo) & (omega <= s_hi)     # each sea over its own range, as the field draws it
+        parts = []
+        for sea, heading, spreading in systems:
+            S = np.where(inside, sea.spectrum(omega), 0.0) * width
+            key = (float(heading) % 360.0, spreading is not None)
+            if key not in point_index:
+                point_index[key] = len(blocks)
+                if spreading is None:
+                    blocks.append((omega, np.full(omega.size, key[0])))
+                else:
+                    blocks.append((np.repeat(omega, n_directions),
+                                   (key[0] + np.degrees(np.tile(theta, omega.size))) % 360.0))
+            if spreading is None:
+                parts.append((point_index[key], S))
+                continue
+            D = spreading.density(theta[None, :], omega[:, None], sea.modal_frequency)      # (F, n_dir)
+            D = D / D.sum(axis=1, keepdims=True)       # each frequency's directions hold its S exactly
+            parts.append((point_index[key], (S[:, None] * D).ravel()))
+        weights.append(parts)
+    offsets = np.cumsum([0] + [b[0].size for b in blocks])
+    total = np.zeros(offsets[-1])
+    per_sea = []
+    for parts in weights:
+        w = np.zeros(offsets[-1])
+        for block, values in parts:
+            w[offsets[block]:offsets[block + 1]] += values
+        per_sea.append(w)
+        total = np.maximum(total, w / w.sum())
+    keep = total > _NEGLIGIBLE
+    omega_p = np.concatenate([b[0] for b in blocks])[keep]
+    heading_p = np.concatenate([b[1] for b in blocks])[keep]
 
     names = point_names() + tuple(config.model_measured)
     table = response_table(config.vessel, speed, config.point, names, folded=False)
-    H = table(omega_p, heading_p)                          # (P, q) at the signed encounter frequency
+    H = table(omega_p, heading_p)                      # (P, q) at the signed encounter frequency
     we = encounter_frequencies(omega_p, speed, heading_p)
-    q = H.shape[1]
+    q, m = H.shape[1], H.shape[1] - 4
     tau = np.arange(lags) * config.dt
-    autocov = np.zeros((lags, q * q))
-    for start in range(0, omega_p.size, _CHUNK):
-        part = slice(start, start + _CHUNK)
-        cross = (weight_p[part, None, None] * H[part, :, None] * np.conj(H[part, None, :])).reshape(-1, q * q)
-        autocov += (np.exp(1j * tau[:, None] * we[None, part]) @ cross).real
-    return autocov.reshape(lags, q, q), sensor_noise(config).autocovariance(lags)
+    cross = (H[:, :, None] * np.conj(H[:, None, 4:])).reshape(-1, q * m)
+    # The points' cross-spectra binned linearly onto a fine grid of encounter frequency
+    # (spacing _BIN rad/s): e^{i w tau} is then interpolated between nodes, an error of
+    # (_BIN tau)^2 / 8 relative (1e-3 at tau = 50 s), for ~20x fewer terms.
+    w_lo = we.min()
+    pos = (we - w_lo) / _BIN
+    left = np.floor(pos).astype(int)
+    frac = pos - left
+    n_nodes = int(left.max()) + 2
+    grid = w_lo + _BIN * np.arange(n_nodes)
+    phases = [np.exp(1j * tau[:, None] * grid[None, part]) for part in
+              (slice(a, a + _CHUNK) for a in range(0, n_nodes, _CHUNK))]
+    out = []
+    for w in per_sea:
+        w = w[keep]
+        nodes = np.empty((n_nodes, q * m), complex)
+        for c in range(q * m):                          # bincount: far faster than np.add.at
+            value = w * cross[:, c]
+            for part, data in ((0, value.real), (1, value.imag)):
+                col = np.bincount(left, (1.0 - frac) * data, n_nodes) + np.bincount(left + 1, frac * data, n_nodes)
+                if part:
+                    nodes[:, c].imag = col
+                else:
+                    nodes[:, c].real = col
+        against = np.zeros((lags, q * m))
+        for k, phase in enumerate(phases):
+            against += (phase @ nodes[k * _CHUNK:(k + 1) * _CHUNK]).real
+        autocov = np.full((lags, q, q), np.nan)
+        autocov[:, :, 4:] = against.reshape(lags, q, m)
+        autocov[0] = np.einsum("p,pa,pb->ab", w, H, np.conj(H)).real
+        out.append(autocov)
+    return out

@@ -52,6 +52,7 @@ draws depends on N or on the other envs.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -158,7 +159,7 @@ class WaveFieldMotion:
         self.motion_std = np.zeros((N, 4))
         self._zeros = np.zeros((N, nh, 4))
         self._zeros.setflags(write=False)
-        self._predictor = _Predictor(self, N) if self._mode in ("kalman", "estimated", "optimal") else None
+        self._predictor = _Predictor(self, N) if self._mode in ("kalman", "estimated", "wiener") else None
         if self._predictor is not None:
             self.forecast_std = self._predictor.std_out
         else:
@@ -167,10 +168,11 @@ class WaveFieldMotion:
     # ------------------------------------------------------------ set-up
     def _check_fixed_ship(self) -> None:
         cfg, r = self.config, self.config.sea_range
-        if self._mode == "optimal" and r is not None:
-            raise ValueError("predictor = 'optimal' needs a fixed sea (sea_range None): its weights come from "
-                             "the sea's exact statistics, computed once per sea")
-        if r is None or self._mode not in ("kalman", "estimated"):
+        if self._mode == "wiener" and r is not None and cfg.filter_design == "true":
+            raise ValueError("predictor = 'wiener' with filter_design 'true' needs a fixed sea (sea_range None): "
+                             "its weights come from the sea's exact statistics, computed once per sea; with "
+                             "random seas use filter_design 'nominal' or 'estimated'")
+        if r is None or self._mode not in ("kalman", "estimated", "wiener"):
             return
         if r.heading[0] != r.heading[1] or r.speed[0] != r.speed[1]:
             raise ValueError(f"truth = 'spectral' with a filter needs a fixed heading and speed (one design "
@@ -232,6 +234,8 @@ class WaveFieldMotion:
     @property
     def modal_frequency_estimate(self) -> np.ndarray:
         """(N,) filter_design "estimated": the modal frequency the bank's weights stand for, rad/s."""
+        if self._predictor is not None and self._predictor.wiener_bank is not None:
+            return self._predictor.wiener_bank.modal_frequency(self._predictor.x)
         if self._mode != "estimated":
             raise ValueError("modal_frequency_estimate needs filter_design = 'estimated' (or predictor 'adaptive')")
         return self._predictor.bank.modal_frequency(self._predictor.x)
@@ -239,6 +243,8 @@ class WaveFieldMotion:
     @property
     def hs_estimate(self) -> np.ndarray:
         """(N,) filter_design "estimated": the significant wave height the bank's weights stand for, m."""
+        if self._predictor is not None and self._predictor.wiener_bank is not None:
+            return self._predictor.wiener_bank.hs(self._predictor.x)
         if self._mode != "estimated":
             raise ValueError("hs_estimate needs filter_design = 'estimated' (or predictor 'adaptive')")
         return self._predictor.bank.hs(self._predictor.x)
@@ -447,10 +453,15 @@ class _Predictor:
         self.calibrate = bool(cfg.calibrate)
         speed, heading = motion._fixed_ship()
         ctx = motion._ctx
-        self.optimal = None
-        if motion._mode == "optimal":
+        self.optimal = self.wiener_bank = None
+        if motion._mode == "wiener" and cfg.filter_design == "estimated":
             self.bank = None
-            self.optimal = optimal_predictor(cfg)
+            self.wiener_bank = optimal_bank(cfg, speed, heading)
+        elif motion._mode == "wiener":
+            self.bank = None
+            design_sea = cfg.sea if cfg.filter_design == "true" else cfg.nominal_sea
+            self.optimal = optimal_predictor(dataclasses.replace(cfg, sea=design_sea, sea_range=None, speed=speed,
+                                                                 heading=heading))
             w = self.optimal.weights                        # (1 + H, 4, M, m), horizon 0 first
             self.optimal_weights = np.ascontiguousarray(w.transpose(2, 3, 0, 1).reshape(-1, w.shape[0] * 4))
             self.optimal_std = self.optimal.error_std[1:]
@@ -479,9 +490,13 @@ class _Predictor:
             self.std_out[:] = self.std
 
     def _reveal_setup(self, cfg: MotionConfig) -> None:
-        """Which quantities the measurements reveal: y @ reveal gives them, noise_var their noise."""
+        """Which quantities the measurements reveal: y @ reveal gives them, noise_var the noise of
+        their AVERAGE-step mean (the sensors' exact autocovariance: the coloured vibration
+        nearly cancels over one of its periods, the white noise only by AVERAGE)."""
         names = list(cfg.model_measured)
-        R = np.diag(MeasurementModel(cfg.measured, dt=cfg.dt).scaled(cfg.noise_scale).noise_covariance(cfg.dt))
+        auto = sensor_noise(cfg).autocovariance(AVERAGE)
+        lag_count = AVERAGE - np.arange(AVERAGE)                     # pairs (i, j) with |i - j| = k, halved
+        R = (auto[0].diagonal() * AVERAGE + 2.0 * np.einsum("k,kcc->c", lag_count[1:], auto[1:])) / AVERAGE**2
         x, y_arm = cfg.point
         reveal = np.zeros((len(names), 4))
         noise_var = np.zeros(4)
@@ -504,6 +519,8 @@ class _Predictor:
         nh, L = len(self.steps), self.L
         if self.bank is not None:
             self.x = self.bank.initial_state(n)
+        elif self.wiener_bank is not None:
+            self.x = self.wiener_bank.initial_state(n)
         elif self.optimal is not None:
             self.x = np.zeros((n, self.optimal.memory * self.optimal.n_measured))   # the past, newest first
         else:
@@ -521,6 +538,10 @@ class _Predictor:
     # ---------------------------------------------------------------- filter
     def _filter(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, ...]:
         """One update: state, forecast mean and std, the estimate now and its variance."""
+        if self.wiener_bank is not None:
+            x = self.wiener_bank.step(x, y)
+            out, std = self.wiener_bank.forecast(x)                   # horizon 0 (now) first
+            return x, out[:, 1:], std[:, 1:], out[:, 0], std[:, 0] ** 2
         if self.optimal is not None:
             m = y.shape[1]
             x = np.concatenate([y, x[:, :-m]], axis=1)
@@ -568,9 +589,9 @@ class _Predictor:
             # approximation of the 1-sd quantile; Robbins & Monro 1951). It needs no
             # Gaussian errors: the realistic world's are heavy-tailed at long horizons.
             # The averaged error's white noise is added to the issued variance it is judged by.
-            # Measured: the white noise, averaged down by AVERAGE, adds to the error; an
+            # Measured: the sensors' noise, averaged over AVERAGE steps, adds to the error; an
             # estimate's comparison (vz) lacks its own error P(0), which is taken off.
-            noise = np.where(self.revealed, offset / AVERAGE, offset)
+            noise = offset
             judged = np.sqrt(np.maximum(then_var + noise[None], 1e-6 * then_var))
             valid = (self.age[None, :] >= steps[:, None] + AVERAGE - 1)[..., None]     # (H, n, 1)
             scaled = self.scale_now * judged.transpose(1, 0, 2)
@@ -584,7 +605,13 @@ class _Predictor:
 
     def scale_sq(self) -> np.ndarray:
         """(n, H, 4) the calibration's factor on the variance (the tracked scale, squared)."""
-        # Samples may be negative (noise minus its mean): the mean is floored, not the samples.
+        if self.revealed[0] and not self.revealed[1]:
+            # vz, not measured, takes z's scale at each horizon: the two come from one filter
+            # and share their errors' causes. (Its own comparison, the forecast against the
+            # estimate now less the estimate's P(0), over-covered: 75-88 % at +-1 sd.)
+            scale = self.scale_now.copy()
+            scale[:, :, 1] = scale[:, :, 0]
+            return scale**2
         return self.scale_now**2
 
     def scale(self) -> np.ndarray:
@@ -780,6 +807,61 @@ def optimal_predictor(config: MotionConfig) -> Any:
             _OPTIMAL_CACHE.pop(next(iter(_OPTIMAL_CACHE)))
         _OPTIMAL_CACHE[key] = FiniteMemoryWiener(autocov, noise, 4, steps, memory)
     return _OPTIMAL_CACHE[key]
+
+
+#: The optimal predictors' bank (predictor "wiener", filter_design "estimated"): heights x
+#: modal frequencies. Heights cost one solve each (the signal's covariance scales with
+#: Hs^2), and the likelihood tells them apart only by level: with 3 levels over sea states
+#: 3-8 (0.8 / 3.0 / 11.5 m) a 5 m sea was read as 3 or 11.5 m and the std jumped with it.
+OPTIMAL_BANK = {"hs_levels": 7, "size": 11}
+_BANK_CACHE: dict[tuple, Any] = {}
+
+
+def optimal_bank(config: MotionConfig, speed: float, heading: float) -> Any:
+    """The optimal predictors of the wave field's bank of seas (:class:`predictors.wiener.WienerBank`).
+
+    The grid of :data:`OPTIMAL_BANK` about ``config.nominal_sea`` (heights x modal
+    frequencies, spanning sea states 3-8 as filter_design "estimated"'s Kalman bank), at this speed
+    (m/s) and heading (deg), with the config's spreading, sensors and point. One field
+    autocovariance per modal frequency: the signal's scales exactly with Hs^2 (the noise's
+    does not), so the heights cost one solve each. Cached per config (at most 4 kept).
+    """
+    from predictors.wiener import FiniteMemoryWiener, WienerBank
+    from ship_env.motion.bank import sea_grid, with_modal_frequency
+    from ship_env.motion.covariance import field_autocovariances
+
+    key = (config.vessel, config.nominal_sea, float(heading), float(speed), config.point, config.dt,
+           config.horizons, config.measured, config.noise_scale, config.spreading, config.vibration)
+    if key in _BANK_CACHE:
+        return _BANK_CACHE[key]
+    nominal = config.nominal_sea
+    hs, wm = sea_grid(nominal, **OPTIMAL_BANK)
+    memory = int(round(OPTIMAL_MEMORY_S / config.dt))
+    steps = sorted({0, 1, *config.horizon_steps})
+    m = len(config.measured)
+    # Targets: the quantities and the measurements themselves (signal + noise, so the coloured
+    # vibration's predictable part is predicted too and the innovations are what the sensors
+    # cannot foresee), against the measured signals.
+    aug = [0, 1, 2, 3, *range(4, 4 + m), *range(4, 4 + m)]
+    cfg = dataclasses.replace(config, sea_range=None, speed=float(speed), heading=float(heading))
+    levels = np.unique(wm)
+    autocovs = field_autocovariances(cfg, [with_modal_frequency(nominal, float(w)) for w in levels],
+                                     memory + steps[-1])
+    signals = {w: R[:, aug][:, :, aug] for w, R in zip(levels, autocovs)}
+    noise = sensor_noise(cfg).autocovariance(memory + steps[-1])
+    designs = []
+    for h, w in zip(hs, wm):
+        scaled = signals[w] * (float(h) / nominal.hs) ** 2
+        scaled[:, 4:4 + m, 4 + m:] += noise                           # E y(t + k) y(t)^T = R_ss + R_nn
+        scaled[0, 4:4 + m, 4:4 + m] += noise[0]
+        designs.append(FiniteMemoryWiener(scaled, noise, 4 + m, steps, memory))
+    L, F = OPTIMAL_BANK["hs_levels"], OPTIMAL_BANK["size"]
+    nominal_index = int(np.argmin(np.abs(np.log(hs / nominal.hs)) + np.abs(np.log(wm / nominal.modal_frequency))))
+    bank = WienerBank(designs, 4, config.horizon_steps, (L, F), hs, wm, nominal_index)
+    if len(_BANK_CACHE) >= 4:
+        _BANK_CACHE.pop(next(iter(_BANK_CACHE)))
+    _BANK_CACHE[key] = bank
+    return bank
 
 
 def _predictor_mode(config: MotionConfig) -> str:

@@ -31,7 +31,7 @@ def forecast_quality(world: str, sea_state: int | None = None, *, hs: float | No
     envs' dt (0.1 s). Returns ``world``, ``vessel``, ``sea`` (hs m, peak_period s,
     heading deg, speed m/s), ``horizons_s``, ``quantities`` and, per quantity, lists over
     the horizons: ``error_pct``, ``coverage_1sd``, ``coverage_2sd`` (%). Further keywords
-    go to the env's config as they are (e.g. ``predictor="optimal"``, ``calibrate=False``).
+    go to the env's config as they are (e.g. ``predictor="wiener"``, ``calibrate=False``).
     """
     from ship_env.envs.config import TaskConfig
 
