@@ -151,7 +151,7 @@ class DeckMotion:
         self._ring = np.zeros((self._slots, N, self._q))   # [quantities, measurements] per time
         self._rngs: list[np.random.Generator | None] = [None] * N
         self._refill_phase = np.zeros(N, dtype=np.int64)
-        self._refill_groups: dict[int, np.ndarray] = {}
+        self._refill_due: list[bool] = [False] * _BLOCK   # phases at which some env's block runs out
         self._phase = 0
         self._now = 0
         self._wa = 0
@@ -417,7 +417,7 @@ class DeckMotion:
             plan["z"] = rng.standard_normal(n_i + m + (span - 1 + _BLOCK) * (r_i + m))
             # The estimate draws from a child generator that every predictor seeds (one
             # integer), so rng's stream stays the truth's whatever the predictor needs.
-            child = np.random.default_rng(rng.integers(2**63))
+            child = _child(rng)
             plan["z_e"] = child.standard_normal(nf_i)
             plans.append(plan)
         if self._random:
@@ -467,8 +467,7 @@ class DeckMotion:
             rng.standard_normal(out=z[j])
             # The estimate draws from a child generator that every predictor seeds (one
             # integer), so rng's stream stays the truth's whatever the predictor needs.
-            child = np.random.default_rng(rng.integers(2**63))
-            child.standard_normal(out=z0[j, cut:])
+            _child(rng).standard_normal(out=z0[j, cut:])
         z0[:, :cut] = z[:, :cut]
         steps = z[:, cut:].reshape(k, span - 1 + _BLOCK, r + m)
         start = plan["start"]
@@ -543,8 +542,11 @@ class DeckMotion:
         TE = self._TE[idx] if self._random else self._TE
         E, T = TE[..., :w, :], TE[..., w:, :]
         shared = T.ndim == 2
-        if shared:  # one (k (span - 1), r + m) product: the same bits as k stacked ones, one BLAS call
-            noise = np.matmul(e.reshape(-1, w), E).reshape(k, span - 1, -1).transpose(1, 0, 2)
+        if shared:
+            # One ((span - 1) k, r + m) product, rows time-major so that each step's block is
+            # contiguous (a strided one cost 2-5 us a step to add): the same bits as k stacked
+            # products (checked: tests/test_motion.py, the partial-reset trajectories).
+            noise = np.matmul(np.ascontiguousarray(e.transpose(1, 0, 2)).reshape(-1, w), E).reshape(span - 1, k, -1)
         else:
             noise = _apply(e, E).transpose(1, 0, 2)    # (span - 1, k, n + q)
         # [x, outputs] of one step, ping-pong: each step's outputs go straight into its ring
@@ -555,7 +557,10 @@ class DeckMotion:
         # directly -- span - 1 products at every reset, where per-call overhead is the cost.
         mul = np.dot if shared and k == 1 else np.matmul
         everyone = k == self.n_envs  # idx is arange(N) (reset's own order): whole ring slots
-        ring, slots, now = self._ring, self._slots, self._now
+        ring, slots, now, q = self._ring, self._slots, self._now, self._q
+        # Some envs (an autoreset): their outputs collect in a small record, written to the ring
+        # in one scatter after the loop instead of one fancy-indexed write a step.
+        record = None if everyone else np.empty((span - 1, k, q))
         for t, row_noise in enumerate(noise):
             row = rows[t & 1]
             if shared:
@@ -564,11 +569,12 @@ class DeckMotion:
                 _apply(x, T, out=row)
             row += row_noise
             x = row[:, :n]
-            slot = (now + 1 + t) % slots
             if everyone:
-                ring[slot] = row[:, n:]
+                ring[(now + 1 + t) % slots] = row[:, n:]
             else:
-                ring[slot, idx] = row[:, n:]
+                record[t] = row[:, n:]
+        if record is not None:
+            ring[((now + 1 + np.arange(span - 1)) % slots)[:, None], idx[None, :]] = record
         self._work[self._wa][idx, w:] = row
 
     def _write_block(self, idx: np.ndarray, e: np.ndarray, phase: int) -> None:
@@ -583,7 +589,7 @@ class DeckMotion:
 
     def _refill(self, phase: int, active: np.ndarray | None = None) -> None:
         """Draw the next block for every (active) env whose block is used up at this phase."""
-        idx = self._refill_groups[phase]
+        idx = np.flatnonzero(self._refill_phase == phase)
         if active is not None:
             idx = idx[active[idx]]
         if idx.size == 0:
@@ -637,7 +643,7 @@ class DeckMotion:
         self._regroup()
         if self._kalman:
             self._filt[self._fa][idle] = self._filt[1 - self._fa][idle]
-        if self._phase in self._refill_groups:
+        if self._refill_due[self._phase]:
             # Only envs that just used their last row: an idle env whose (shifted) block
             # starts at this phase has a fresh block, not a spent one.
             self._refill(self._phase, active)
@@ -653,7 +659,7 @@ class DeckMotion:
         np.copyto(self._ring_lead[now], self._w_obs[b])  # the slot before now becomes now + max horizon
         now = self._now = now + 1 if now + 1 < self._slots else 0
         p = self._phase = self._phase + 1 if self._phase + 1 < _BLOCK else 0
-        if refill and p in self._refill_groups:
+        if refill and self._refill_due[p]:
             self._refill(p)
         if self._kalman:
             fa = self._fa
@@ -665,9 +671,19 @@ class DeckMotion:
             self._step_bank(self._ring_y[now])
 
     def _regroup(self) -> None:
-        """Envs by the noise phase at which their block runs out."""
-        self._refill_groups = {int(p): np.flatnonzero(self._refill_phase == p)
-                               for p in np.unique(self._refill_phase)}
+        """The noise phases at which some env's block runs out (a Python list: tested every step).
+
+        The envs themselves are found when a phase is due (``_refill``): one comparison over N,
+        where a dict of groups rebuilt at every reset cost ~1 ms at N = 1024 once the envs'
+        phases spread (episodes that end at different steps)."""
+        self._refill_due = (np.bincount(self._refill_phase, minlength=_BLOCK) > 0).tolist()
+
+
+def _child(rng: np.random.Generator) -> np.random.Generator:
+    """The estimate's generator, seeded by one integer from ``rng``: ``default_rng(seed)`` is
+    ``Generator(PCG64(seed))`` (the same stream), built directly at half its cost (12 vs 23 us,
+    paid at every reset)."""
+    return np.random.Generator(np.random.PCG64(rng.integers(2**63)))
 
 
 def _embed(a: np.ndarray, blocks: dict[int, tuple[Sequence[int], Sequence[int]]]) -> np.ndarray:
