@@ -8,7 +8,8 @@ stds at chosen horizons): :class:`~predictors.baselines.Persistence`,
 :class:`~predictors.baselines.Sinusoid`, :class:`~predictors.autoregressive.Autoregressive`,
 :class:`~predictors.statespace.KalmanAdapter` (a
 :class:`~predictors.forecast.KalmanPredictor`) and
-:class:`~predictors.statespace.IdentifiedKalman` (a model identified from the record).
+:class:`~predictors.statespace.IdentifiedKalman` (a model identified from the record) and
+:class:`~predictors.learned.LearnedPredictor` (a GRU trained on simulated records; needs torch).
 
 Model: x' = A x + B w1 (unit white noise; intensity BBt = B B'), sampled every
 dt s with exact discretization, measured as y_k = H x_k + v_k, v_k ~ N(0, R).
@@ -27,6 +28,7 @@ from .discretize import discretize, van_loan
 from .forecast import Forecaster, KalmanPredictor
 from .interface import Forecast, PastErrors, Predictor
 from .kalman import StartupSchedule, SteadyStateKalman, TimeVaryingKalman
+from .learned import LearnedModel, LearnedPredictor
 from .modal import UpCrossingEstimator
 from .statespace import DiscreteForecaster, IdentifiedKalman, KalmanAdapter
 
@@ -40,6 +42,8 @@ __all__ = [
     "IdentifiedKalman",
     "KalmanAdapter",
     "KalmanPredictor",
+    "LearnedModel",
+    "LearnedPredictor",
     "PastErrors",
     "Persistence",
     "Predictor",
