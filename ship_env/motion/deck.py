@@ -301,7 +301,7 @@ class DeckMotion:
 
     def _check_point(self, key: tuple) -> None:
         x, y = self.config.point
-        ship = self._ctx.vessel(key).particulars
+        ship = self._ctx.particulars(key)
         half_l, half_b = 0.5 * ship.length, 0.5 * ship.beam
         if abs(x) > half_l or abs(y) > half_b:
             raise ValueError(f"point = {self.config.point!r} m lies off the ship: need |x| <= {half_l:.2f} "

@@ -4,14 +4,22 @@ Everything that does not change during an episode is built here once per sea (th
 vessel model with the task point's outputs, the fused truth step, the steady-state
 Kalman filter with its forecast matrix, the joint stationary start) and kept in a
 per-process LRU cache (:class:`DesignCache`), so a reset in a sea seen before costs
-only a draw.
+only a draw. What costs seconds to build -- the adaptive banks (dd963's 145 designs: 20 s,
+the realistic world's first env) and data vessels' models (their least-squares sea
+filter: ~1 s a sea) -- is also kept on disk (:func:`cache_dir`, keyed by the config,
+the sea and :func:`source_digest`), so a later process reads it in milliseconds.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import os
+import pickle
+import tempfile
 from collections import OrderedDict
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -42,6 +50,87 @@ _R_FLOOR = 1e-8
 #: 1e-4 in variance), or for at most _WARMUP_MAX steps.
 _WARMUP_TOL = 1e-2
 _WARMUP_MAX = 5000
+
+#: Version of the on-disk cache's files: part of their names and keys.
+DISK_CACHE_VERSION = 1
+#: Files of each kind kept in the cache directory: adaptive banks ("bank", ~5 MB each: dd963's
+#: 145 designs 4.6 MB), data vessels' reduced models ("model", 10-70 KB each) and their
+#: particulars (< 1 KB): at most ~300 MB in all.
+DISK_CACHE_FILES = {"bank": 32, "model": 2048, "particulars": 64}
+
+
+def cache_dir() -> Path | None:
+    """Where built adaptive banks are kept across processes: ``$SHIP_ENV_CACHE_DIR`` if set
+    ("" or "off" turns the disk cache off), else ``$XDG_CACHE_HOME/ship-env`` (default
+    ``~/.cache/ship-env``)."""
+    value = os.environ.get("SHIP_ENV_CACHE_DIR")
+    if value is not None:
+        return None if value.strip().lower() in ("", "0", "off", "none") else Path(value)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "ship-env"
+
+
+_SOURCE_DIGEST: list[str] = []
+
+
+#: What builds designs (paths under the repository's packages; directories recursively):
+#: the code of the motion layer's designs, the sea, the vessels and their data, the
+#: filters. Edited or upgraded, they change :func:`source_digest` and so every disk-cache key.
+_DESIGN_SOURCES = ("ship_env/motion/designs.py", "ship_env/motion/bank.py", "ship_env/motion/config.py",
+                   "ship_env/checks.py", "ship_env/files.py", "ship_env/simulate.py", "ship_env/statespace.py",
+                   "ship_env/sea", "ship_env/vessels", "ship_env/data",
+                   "predictors/_checks.py", "predictors/adaptive.py", "predictors/discretize.py",
+                   "predictors/forecast.py", "predictors/kalman.py", "predictors/modal.py")
+
+
+def source_digest() -> str:
+    """SHA-256 of the code and data that build designs (:data:`_DESIGN_SOURCES`, by name and
+    content; computed once per process, ~10 ms)."""
+    if not _SOURCE_DIGEST:
+        import predictors
+
+        roots = {"ship_env": Path(__file__).resolve().parents[1],
+                 "predictors": Path(predictors.__file__).resolve().parent}
+        digest = hashlib.sha256()
+        for source in _DESIGN_SOURCES:
+            package, _, rest = source.partition("/")
+            path = roots[package] / rest
+            files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+            for file in files:
+                if file.suffix in (".pyc",) or "__pycache__" in file.parts or not file.exists():
+                    continue
+                digest.update(f"{package}/{file.relative_to(roots[package])}".encode())
+                digest.update(file.read_bytes())
+        _SOURCE_DIGEST.append(digest.hexdigest())
+    return _SOURCE_DIGEST[0]
+
+
+def _store(path: Path, data: bytes, kind: str) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file, fsync, os.replace); trim the
+    directory to DISK_CACHE_FILES[kind] files of the kind. Errors (read-only, full disk) are ignored: the
+    cache is an optimisation."""
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+        tmp = None
+        files = sorted(path.parent.glob(f"{kind}-v*.pkl"), key=lambda p: p.stat().st_mtime)
+        for old in files[:-DISK_CACHE_FILES[kind]]:
+            old.unlink(missing_ok=True)
+    except OSError:
+        pass
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
 
 # ================================================================ sea models
 def _vessel_model(sea: SeaState, speed: float, heading: float, config: MotionConfig) -> Any:
@@ -212,12 +301,23 @@ class DesignCache:
         sea, speed, heading = sea_key
         return self._cached("vessel", sea_key, lambda: _vessel_model(sea, speed, heading, self.config))
 
+    def particulars(self, sea_key: tuple) -> Any:
+        """The ship's particulars (the vessel model's in this sea), through the disk cache for a
+        data vessel: checking the task point needs them, and building the model costs ~1 s."""
+        build = lambda: self.vessel(sea_key).particulars  # noqa: E731
+        if self.config.vessel in ("dd963-papers", "semisub") or self.config.hook_on != "fixed":
+            return self._cached("particulars", sea_key, build)
+        sea, speed, heading = sea_key
+        return self._cached("particulars", sea_key, lambda: self._stored(
+            "particulars", (repr(sea), float(speed), float(heading)), build))
+
     def model(self, sea_key: tuple) -> LinearModel:
         """The reduced model the truth and filter run in this sea: long-crested, or with the
         config's spreading the sum of long-crested seas from :data:`SPREAD_SECTORS`."""
         spreading = self.config.spreading
         if spreading is None:
-            return self._cached("model", sea_key, lambda: _reduce(self.vessel(sea_key).linear, self.outputs))
+            build = lambda: _reduce(self.vessel(sea_key).linear, self.outputs)  # noqa: E731
+            return self._cached("model", sea_key, lambda: self._stored_model(sea_key, build))
 
         def build() -> LinearModel:
             sea, speed, heading = sea_key
@@ -228,7 +328,15 @@ class DesignCache:
                 parts.append(_reduce(self.vessel(key).linear, self.outputs))
             return _sum_outputs(parts)
 
-        return self._cached("model", sea_key, build)
+        return self._cached("model", sea_key, lambda: self._stored_model(sea_key, build))
+
+    def _stored_model(self, sea_key: tuple, build: Callable[[], LinearModel]) -> LinearModel:
+        """A data vessel's model through the disk cache (its sea filter's least-squares fit costs
+        ~1 s a sea); the papers' model and the semi-submersible are built (tens of ms)."""
+        if self.config.vessel in ("dd963-papers", "semisub") or self.config.hook_on != "fixed":
+            return build()
+        sea, speed, heading = sea_key
+        return self._stored("model", (repr(sea), float(speed), float(heading)), build)
 
     def truth(self, sea_key: tuple) -> TruthDesign:
         return self._cached("truth", sea_key, lambda: self._build_truth(self.model(sea_key)))
@@ -246,7 +354,46 @@ class DesignCache:
         """predictor="adaptive": the AdaptivePredictor around nominal_sea at this speed (m/s)
         and heading (deg), on this config's model (point, measured, horizons, dt; cached)."""
         return self._cached("bank", (self.config.nominal_sea, speed, heading),
-                            lambda: self._build_bank(speed, heading))
+                            lambda: self._stored("bank", (self.config.truth, repr(self.config.nominal_sea),
+                                                          float(speed), float(heading)),
+                                                 lambda: self._build_bank(speed, heading)))
+
+    def _stored(self, kind: str, key: tuple, build: Callable[[], Any]) -> Any:
+        """``build()`` through the on-disk cache (:func:`cache_dir`): read if stored, else built and stored.
+
+        The file is named by a hash of everything that determines the value: this
+        config's fields the designs read (``self.key``), ``key``, and :func:`source_digest`
+        (the package's code and data, so an edit or an upgrade never reads a stale value);
+        its payload repeats the key, checked on load. Writes are atomic (a temporary file
+        in the same directory, then ``os.replace``): two processes building the same value
+        at once each write a whole file and the last one wins; readers never see a partial
+        one. A file that cannot be read (corrupt, another Python's pickle) is rebuilt; a
+        directory that cannot be written costs only the build. At most
+        :data:`DISK_CACHE_FILES` files of a kind are kept (oldest removed)."""
+        directory = cache_dir()
+        if directory is None:
+            return build()
+        vessel = self.config.vessel
+        if Path(vessel).suffix in (".json", ".mat") and Path(vessel).is_file():  # a file: by its content
+            vessel = (str(Path(vessel).resolve()), hashlib.sha256(Path(vessel).read_bytes()).hexdigest())
+        full = repr((DISK_CACHE_VERSION, kind, vessel, self.key, key, source_digest()))
+        path = directory / f"{kind}-v{DISK_CACHE_VERSION}-{hashlib.sha256(full.encode()).hexdigest()[:32]}.pkl"
+        try:
+            with open(path, "rb") as handle:
+                payload = pickle.load(handle)
+            if isinstance(payload, dict) and payload.get("key") == full:
+                value = payload["value"]
+                for item in vars(value).values():
+                    if isinstance(item, np.ndarray):
+                        item.setflags(write=False)
+                return value
+        except FileNotFoundError:
+            pass
+        except Exception:  # noqa: BLE001  (corrupt, truncated by a crash, another version's): rebuilt
+            pass
+        value = build()
+        _store(path, pickle.dumps({"key": full, "value": value}, protocol=pickle.HIGHEST_PROTOCOL), kind)
+        return value
 
     def _build_bank(self, speed: float, heading: float) -> Any:
         """The envs' bank: a 2-D grid of significant heights x modal frequencies around the
