@@ -24,7 +24,8 @@ from contextlib import contextmanager
 from types import ModuleType
 from typing import Sequence
 
-from agents.cli import benchmark, evaluate, export_model, predictability, sensitivity, train, vessel
+from agents.cli import (benchmark, evaluate, export_model, forecast_benchmark, predictability, sensitivity,
+                        train, vessel)
 
 #: Subcommand name -> its module, in the order ``ship-env --help`` lists them.
 SUBCOMMANDS: dict[str, ModuleType] = {
@@ -35,6 +36,7 @@ SUBCOMMANDS: dict[str, ModuleType] = {
     "train": train,
     "evaluate": evaluate,
     "vessel": vessel,
+    "forecast-benchmark": forecast_benchmark,
 }
 
 
