@@ -138,3 +138,24 @@ def test_cli_bad_input_exits_2_with_one_line(argv: list[str], fragment: str, cap
     assert main(["forecast-benchmark", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err
+
+
+@pytest.mark.slow
+def test_a_trained_learned_predictor_joins_as_a_row(tmp_path: Path) -> None:
+    """The hook for predictors.learned: a (barely) trained GRU, fed the channels it was trained on."""
+    pytest.importorskip("torch")
+    from predictors.learned import train_network
+
+    records = study.simulate("ideal", 2, 400, 9, horizons=HORIZONS)
+    model = train_network(records.measured, records.true_now, dt=0.1, channels=("heave", "pitch", "roll"),
+                          outputs=study.OUTPUTS, horizons=HORIZONS, hidden=4, warmup_steps=20, window_steps=40,
+                          batch=2, iterations=2, seed=0)
+    model.save(tmp_path / "gru")
+    payload = study.forecast_benchmark("ideal", horizons=HORIZONS, n_envs=2, steps=100, warmup=5.0, seed=1,
+                                       predictors=["persistence"], learned=tmp_path / "gru")
+    rows = {(r["predictor"], r["channel"]): r for r in payload["rows"]}
+    assert set(rows) == {(p, c) for p in ("bound", "persistence", "learned") for c in study.OUTPUTS}
+    assert all(np.isfinite(rows["learned", "z"]["rms_error_pct"]))
+    with pytest.raises(ValueError, match="warm-up"):
+        study.forecast_benchmark("ideal", horizons=HORIZONS, n_envs=1, steps=10, warmup=1.0,
+                                 predictors=["persistence"], learned=tmp_path / "gru")

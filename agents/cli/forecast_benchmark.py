@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from agents.cli.args import (
     add_json_argument, add_out_argument, add_sea_arguments, add_vessel_argument, check_vessel_arg, emit_json,
@@ -49,6 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--predictors", default=None, metavar="NAME,...",
                         help="only these rows (the bound always runs): kalman-matched, kalman-nominal, "
                              "kalman-estimated, persistence, sinusoid, autoregressive, identified-kalman")
+    parser.add_argument("--learned", type=Path, default=None, metavar="DIR",
+                        help="add the row 'learned': a trained predictors.learned model's directory (weights.pt, "
+                             "config.json; torch needed)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the records (default 0)")
     add_out_argument(parser, "results.json, table.md and forecast_error.png")
     add_json_argument(parser)
@@ -77,14 +81,14 @@ def run(args: argparse.Namespace) -> int:
         _check_horizons(args.horizons)
     n_core = 4 if names is None else 1 + sum(n in names for n in study.CORE_ROWS if n != "bound")
     n_record = len(study.available_record_predictors()) if names is None else sum(
-        n in names for n in study.available_record_predictors())
+        n in names for n in study.available_record_predictors()) + (args.learned is not None)
     warm = int(round(args.warmup / 0.1))
     total = (n_core * 1 + n_record * args.envs) * (warm + args.steps)
     with output_directory(args.out, OWNED) as tmp:  # checks --out now, replaces it as a whole at the end
         with progress_bar(f"forecast benchmark ({args.world})", total=total, unit="sample") as bar:
             payload = study.forecast_benchmark(
                 args.world, vessel=vessel, horizons=args.horizons, n_envs=args.envs, steps=args.steps,
-                warmup=args.warmup, seed=args.seed, predictors=names,
+                warmup=args.warmup, seed=args.seed, predictors=names, learned=args.learned,
                 progress=lambda k: bar.update(k), **sea)
         if tmp is not None:
             from agents.files import save_figure_atomic, write_atomic

@@ -6,8 +6,8 @@ flight-deck spot of ShipLanding-v0, its heading and speed), each env from its ow
 seeded generator, and scores on the last ``steps`` samples of each:
 
 - the **record predictors** (:mod:`predictors.interface`: persistence, sinusoid,
-  autoregressive, identified Kalman; and a learned one where
-  :data:`RECORD_PREDICTORS` has it), each run on the noisy measured channels alone;
+  autoregressive, identified Kalman; and a trained learned one, given its directory),
+  each run on the noisy measured channels alone;
 - the motion core's own **Kalman predictor** in its variants: ``kalman-matched`` (the
   filter designed for the episode's sea, ``filter_design="true"``), ``kalman-nominal``
   (designed for the nominal sea, sea state 5) and ``kalman-estimated`` (the sea
@@ -94,9 +94,9 @@ def _identified_kalman(dt: float, channels: Sequence[str], horizons: np.ndarray,
 
 
 #: Record predictor name -> factory ``(dt s, channels, horizons (H,) s, outputs) -> Predictor``,
-#: each with its documented defaults (docs/predictors.md). A learned predictor joins here
-#: as ``"learned"`` when ``predictors.learned`` provides ``learned_predictor`` with this
-#: signature (see :func:`_learned_factory`).
+#: each with its documented defaults (docs/predictors.md). A trained learned predictor
+#: (:class:`predictors.learned.LearnedPredictor`) joins as the row ``learned`` when
+#: :func:`forecast_benchmark` is given its directory (``learned=``).
 RECORD_PREDICTORS: dict[str, Callable[..., Any]] = {
     "persistence": _persistence,
     "sinusoid": _sinusoid,
@@ -105,39 +105,26 @@ RECORD_PREDICTORS: dict[str, Callable[..., Any]] = {
 }
 
 
-def _learned_factory() -> Callable[..., Any] | None:
-    """The learned predictor's factory, if its module and weights exist (else None).
-
-    The hook: ``predictors.learned.learned_predictor(dt, channels, horizons, outputs)``
-    returning a :class:`predictors.interface.Predictor`; an ImportError, or a
-    FileNotFoundError for missing weights, means there is none yet.
-    """
-    try:
-        from predictors.learned import learned_predictor  # type: ignore[import-not-found]
-    except ImportError:
-        return None
-    return learned_predictor
-
-
 def record_predictor(name: str, dt: float, channels: Sequence[str], horizons: Sequence[float] | np.ndarray,
                      outputs: Sequence[str] | None = None) -> Any:
-    """A fresh record predictor by name (:data:`RECORD_PREDICTORS`, or ``"learned"``)."""
+    """A fresh record predictor by name (:data:`RECORD_PREDICTORS`)."""
     horizons = np.asarray(horizons, dtype=float)
     outputs = tuple(channels) if outputs is None else tuple(outputs)
-    if name == "learned":
-        factory = _learned_factory()
-        if factory is None:
-            raise ValueError("predictor 'learned': predictors.learned is not available")
-        return factory(dt, tuple(channels), horizons, outputs)
     if name not in RECORD_PREDICTORS:
-        raise ValueError(f"unknown record predictor {name!r}; choose from {', '.join(available_record_predictors())}")
+        raise ValueError(f"unknown record predictor {name!r}; choose from {', '.join(RECORD_PREDICTORS)}")
     return RECORD_PREDICTORS[name](dt, tuple(channels), horizons, outputs)
 
 
 def available_record_predictors() -> tuple[str, ...]:
-    """The record predictors that can run here (the learned one only if its module loads)."""
-    names = tuple(RECORD_PREDICTORS)
-    return names + ("learned",) if _learned_factory() is not None else names
+    """The record predictors' names (the learned one is added by giving its directory)."""
+    return tuple(RECORD_PREDICTORS)
+
+
+def _learned(path: Any, dt: float, horizons: np.ndarray) -> Any:
+    """The trained learned predictor in directory ``path``, for these dt and horizons."""
+    from predictors.learned import LearnedPredictor
+
+    return LearnedPredictor.load(path, dt=dt, horizons=horizons, outputs=OUTPUTS)
 
 
 def point_channels(heave: np.ndarray, pitch: np.ndarray, roll: np.ndarray,
@@ -265,7 +252,7 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
                        peak_period: float | None = None, heading: float | None = None, speed: float | None = None,
                        vessel: str | None = None, horizons: Sequence[float] | None = None, n_envs: int = 8,
                        steps: int = 3000, warmup: float = DEFAULT_WARMUP_S, seed: int = 0,
-                       predictors: Sequence[str] | None = None,
+                       predictors: Sequence[str] | None = None, learned: Any = None,
                        progress: Callable[[int], Any] | None = None) -> dict[str, Any]:
     """Score every predictor on the same simulated records (module docstring); JSON-ready.
 
@@ -280,6 +267,9 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
         their first models there; every row is scored on the same later samples).
     predictors : the rows to run (names of :data:`CORE_ROWS` and of the record
         predictors); None: all. ``bound`` is always run (the gaps are to it).
+    learned : a trained :class:`predictors.learned.LearnedPredictor`'s directory: adds the
+        row ``learned``, fed the channels it was trained on (among heave, pitch, roll and
+        the point's z), scored on the same samples.
     progress : called with a number of samples simulated or predicted, for a bar.
 
     Returns
@@ -324,6 +314,17 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
             raise ValueError(f"warmup = {warmup:g} s is shorter than the {needs:g} s {name} needs before its "
                              "first forecast: every row is scored on the same samples")
 
+    learned_predictor = None
+    if learned is not None:
+        learned_predictor = _learned(learned, dt, horizons_s)
+        missing = [c for c in learned_predictor.channels if c not in ("heave", "pitch", "roll", "z")]
+        if missing:
+            raise ValueError(f"learned predictor {learned}: trained on channels {missing} the benchmark does not "
+                             "measure (it has heave, pitch, roll and the point's z)")
+        if warm < learned_predictor.warmup_steps:
+            raise ValueError(f"warmup = {warmup:g} s is shorter than the learned predictor's "
+                             f"{learned_predictor.warmup_steps * dt:g} s warm-up")
+
     # The motion-core rows: the bound first (every gap is to it), then the Kalman variants.
     core_order = ["bound"] + [name for name in CORE_ROWS if name != "bound" and name in wanted]
     if world == "ideal":
@@ -367,6 +368,20 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
             if progress is not None:
                 progress(total)
         scores[name], sources[name] = score, f"predictors: {type(predictor).__name__} on the noisy (z, pitch, roll)"
+
+    if learned_predictor is not None:
+        available = {"heave": heave, "pitch": pitch, "roll": roll, "z": fed[..., 0]}
+        inputs = np.stack([available[c] for c in learned_predictor.channels], axis=-1)
+        score = _Score(n_envs, H)
+        for i in range(n_envs):
+            forecast = learned_predictor.run(inputs[i])
+            score.add(i, forecast.mean[warm:], forecast.std[warm:], reference.true_future[i, warm:])
+            if progress is not None:
+                progress(total)
+        scores["learned"] = score
+        sources["learned"] = f"predictors: LearnedPredictor from {learned} on the noisy {list(learned_predictor.channels)}"
+        record_names = record_names + ("learned",)
+        wanted.append("learned")
 
     power = (reference.true_now[:, warm:] ** 2).mean(axis=1)                       # (N, k)
     bound = scores["bound"]
