@@ -74,8 +74,8 @@ def _torch() -> Any:
     try:
         import torch
     except ImportError as error:  # pragma: no cover - torch is installed in the test env
-        raise ImportError("predictors.learned needs torch, an optional dependency: install the rl extra "
-                          "(pip install 'ship-motion-gym[rl]')") from error
+        raise ImportError('predictors.learned needs the rl extra (torch): pip install "ship-motion-gym[rl]" '
+                          f"({error})") from error
     return torch
 
 

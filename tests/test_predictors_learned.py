@@ -266,3 +266,30 @@ def test_committed_predictor_loads_and_forecasts_the_envs_quantities() -> None:
     # Trained, not constant: the 0.5 s z forecast follows the true z 0.5 s later.
     t = np.arange(p.warmup_steps, 400 - 5)
     assert np.corrcoef(f.mean[t, 0, 0], targets[0, t + 5, 0])[0, 1] > 0.8
+
+
+def test_training_command_is_reproducible(tmp_path, capsys, repo_root) -> None:
+    """scripts/train_learned_predictor.py (= ship-env train-predictor) twice, tiny settings: the
+    same weights, a loadable directory, the validation in the config and on stdout."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("train_script", repo_root / "scripts" / "train_learned_predictor.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    tiny = ["--records", "3", "--record-s", "60", "--validation-records", "2", "--iterations", "2", "--batch", "2",
+            "--hidden", "4", "--no-bound", "--json"]
+    outputs = []
+    for run in ("a", "b"):
+        assert script.main(["--out", str(tmp_path / run), *tiny]) == 0
+        outputs.append(json.loads(capsys.readouterr().out))
+    assert outputs[0]["validation"] == outputs[1]["validation"]
+    a, b = (LearnedModel.load(tmp_path / run) for run in ("a", "b"))
+    for pa, pb in zip(a.network.state_dict().values(), b.network.state_dict().values()):
+        assert torch.equal(pa, pb)
+    config = json.loads((tmp_path / "a" / "config.json").read_text())
+    assert config["data"]["records"] == 3 and config["data"]["sea"] == {"hs": [1.88, 7.5], "peak_period": [8.8, 15.0]}
+    assert set(config["validation"]) == {"random_seas", "sea_state_6"}
+    assert config["validation"]["sea_state_6"]["data"]["seed"] != config["data"]["seed"]
+    with pytest.raises(SystemExit):
+        script.main(["--out", str(tmp_path / "c"), "--iterations", "0"])
+    assert "--iterations must be a positive whole number" in capsys.readouterr().err
