@@ -24,7 +24,7 @@ from contextlib import contextmanager
 from types import ModuleType
 from typing import Sequence
 
-from agents.cli import (benchmark, evaluate, export_model, forecast_benchmark, predictability, sensitivity,
+from agents.cli import (benchmark, evaluate, export_model, forecast_benchmark, predict, predictability, sensitivity,
                         train, vessel)
 
 #: Subcommand name -> its module, in the order ``ship-env --help`` lists them.
@@ -37,6 +37,7 @@ SUBCOMMANDS: dict[str, ModuleType] = {
     "evaluate": evaluate,
     "vessel": vessel,
     "forecast-benchmark": forecast_benchmark,
+    "predict": predict,
 }
 
 
