@@ -439,14 +439,28 @@ def markdown_table(payload: dict[str, Any], channel: str = "z") -> str:
              "error % of the rms motion (coverage % of +-1 sd; honest 68)", "",
              "| predictor | " + " | ".join(f"{h:g} s" for h in horizons) + " |",
              "|---|" + "---:|" * len(horizons)]
-    for row in payload["rows"]:
-        if row["channel"] != channel:
-            continue
+    rows = [row for row in payload["rows"] if row["channel"] == channel]
+    # The best row per horizon, the bound apart (ties at the rounding all bold).
+    best = [min((r["rms_error_pct"][h] for r in rows if r["kind"] != "bound" and r["rms_error_pct"][h] is not None),
+                default=None) for h in range(len(horizons))]
+    for row in rows:
         cells = []
-        for e, c in zip(row["rms_error_pct"], row["coverage_1sd"]):
-            cells.append("-" if e is None else f"{e:.0f} ({c:.0f})")
+        for h, (e, c) in enumerate(zip(row["rms_error_pct"], row["coverage_1sd"])):
+            text = "-" if e is None else f"{e:.0f} ({c:.0f})"
+            bold = row["kind"] != "bound" and e is not None and best[h] is not None and round(e) == round(best[h])
+            cells.append(f"**{text}**" if bold else text)
         lines.append(f"| {row['predictor']} | " + " | ".join(cells) + " |")
+    lines += ["", "Bold: the lowest error at that horizon, the bound apart. " + _bound_note(payload)]
     return "\n".join(lines) + "\n"
+
+
+def _bound_note(payload: dict[str, Any]) -> str:
+    """What the bound row is, in this world."""
+    if payload["world"] == "ideal":
+        return ("The bound is the matched Kalman filter: in the ideal world the truth is its model and the "
+                "sensor noise white, so no linear predictor from the same measurements does better.")
+    return ("The bound is the optimal linear predictor from the same noisy measurements (40 s of past), the "
+            "sea's exact directional statistics known (predictor='optimal').")
 
 
 def plot(payload: dict[str, Any], channel: str = "z") -> Any:
