@@ -70,6 +70,13 @@ class TrainConfig:
     #: saved model.zip and best_model.zip have it folded into their first layers, so they
     #: take the env's observations as they are (fold_normalization).
     normalize_obs: bool = False
+    #: PPO on the Discrete(2) tasks: the untrained policy takes action 1 (commit / lift)
+    #: with this probability per step (the action net's bias), so it holds 1/p steps on
+    #: average while it explores; None: SB3's initialisation (p about 0.5, commits at once).
+    commit_prior: float | None = None
+    #: A saved model (zip) of the same algorithm and observation whose policy weights the
+    #: run starts from (e.g. behaviour cloning of a rule agent), None: SB3's initialisation.
+    init_policy: str | None = None
     notes: list[str] = field(default_factory=list)
 
     #: Evaluation episodes use seeds from here on: far from training's seed + i streams.
@@ -91,6 +98,11 @@ class TrainConfig:
             raise ValueError("--algo dqn needs Discrete actions; drop continuous=True (or use sac/ppo)")
         if self.normalize_obs and self.algo != "ppo":
             raise ValueError(f"observation normalization is offered for ppo only, got algo {self.algo!r}")
+        if self.commit_prior is not None:
+            if self.algo != "ppo" or continuous:
+                raise ValueError("commit_prior needs ppo on Discrete(2) actions (hold / commit)")
+            if not 0.0 < float(self.commit_prior) < 1.0:
+                raise ValueError(f"commit_prior must be a probability in (0, 1), got {self.commit_prior!r}")
         self.hyperparams = {**HYPERPARAMS[self.algo], **self.hyperparams}
         return self
 
@@ -152,6 +164,20 @@ def _normalized(venv: Any, training: bool) -> Any:
 
     return VecNormalize(venv, training=training, norm_obs=True, norm_reward=False, clip_obs=float("inf"),
                         epsilon=NORM_EPSILON)
+
+
+def _set_commit_prior(model: Any, probability: float) -> None:
+    """Bias a Discrete(2) PPO policy's action net so that it takes action 1 with ``probability``
+    (its weights are SB3's small orthogonal initialisation: the logits are about the bias)."""
+    import math
+
+    import torch
+
+    bias = model.policy.action_net.bias
+    if bias.shape != (2,):
+        raise ValueError(f"commit_prior needs a policy with 2 actions, got {tuple(bias.shape)}")
+    with torch.no_grad():
+        bias.copy_(torch.tensor([0.0, math.log(probability / (1.0 - probability))]))
 
 
 def _algorithms() -> dict[str, Any]:
@@ -236,6 +262,11 @@ def train(config: TrainConfig, out: Path, progress: Callable[[int], Any] | None 
         callbacks.append(_progress_callback(progress))
     cls = _algorithms()[config.algo]
     model = cls("MlpPolicy", env, seed=config.seed, verbose=verbose, device="cpu", **config.hyperparams)
+    if config.commit_prior is not None:
+        _set_commit_prior(model, float(config.commit_prior))
+    if config.init_policy is not None:
+        start = cls.load(str(config.init_policy), device="cpu")
+        model.policy.load_state_dict(start.policy.state_dict())
     model.learn(total_timesteps=config.timesteps, callback=CallbackList(callbacks))
     path = out / "model.zip"
     if config.normalize_obs:
