@@ -71,14 +71,15 @@ TASK_ARGUMENT_ROWS = """\
     | `horizons` | (0.5, 1, 2, 3, 4, 5, 6, 7, 8, 10) | s | forecast horizons: strictly increasing, whole multiples of `dt`, at most 60 s |
     | `filter_design` | None (the world's: "true" ideal, "estimated" realistic) | - | "true": the filter is designed for the episode's sea; "nominal": for `nominal_sea`; "estimated": the sea estimated on line by a bank of designs over Hs and modal frequency around `nominal_sea` (spectral truth) (kalman only) |
     | `nominal_sea` | None (= sea state 5) | - | the design sea of "nominal" and "adaptive": a SeaState or a code 1-9 |
-    | `truth` | None (the world's) | - | the simulated truth: "state-space" (the model) or "spectral" (random-phase components of the true spectrum through the exact response) |
+    | `truth` | None (the world's) | - | the simulated truth: "state-space" (the model) or "spectral" (random-phase components of the true spectrum through the exact response); or "recorded": measured motion replayed from `record` (episodes start at seeded random offsets; predictor "kalman" (the vessel's filter for the given sea), "oracle" or "none") |
     | `measured` | ("heave", "pitch", "roll") | - | measured channels at the CG; also "heave_velocity", "sway", "sway_velocity", "pitch_rate", "roll_rate", "yaw", "yaw_rate" |
     | `noise_scale` | 1.0 | - | factor on the sensor noise standard deviations, in [0, 100] (0 = perfect sensors) |
     | `dt` | 0.1 | s | time step, in (0, 1] |
     | `time_cost` | 0.02 | 1/s | reward lost per second of waiting |
     | `success_reward` | 1.0 | - | reward at a safe end |
     | `failure_penalty` | 1.0 | - | penalty at a failed end |
-    | `excess_penalty` | 1.0 | - | further penalty per unit of `excess` |"""
+    | `excess_penalty` | 1.0 | - | further penalty per unit of `excess` |
+    | `record` | None | - | with `truth="recorded"`: a motion CSV or a folder of them (docs/records.md: time s, heave m, pitch rad, roll rad) |"""
 
 
 def default_world(vessel: str, hook: str = "fixed") -> str:
@@ -178,6 +179,7 @@ class TaskConfig:
     max_roll_deg: float | None = None
     max_pitch_deg: float | None = None
     vessel: str | None = None
+    record: str | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__  # frozen: normalise every field once, here
@@ -330,6 +332,7 @@ class TaskConfig:
             noise_scale=self.noise_scale, vessel=self.vessel, spreading=self.spreading,
             swell_spreading=world_settings("realistic")["swell_spreading"] if spectral and self.spreading else None,
             swell_heading=swell_heading, calibrate=self.calibrate, vibration=self.vibration,
+            record=None if self.record is None else str(self.record),
         )
 
     @classmethod

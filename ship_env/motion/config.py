@@ -21,7 +21,7 @@ from ship_env.vessels.presets import check_vessel
 __all__ = ["SeaRange", "MotionConfig", "world_settings"]
 
 PREDICTORS = ("kalman", "none", "oracle", "adaptive", "optimal")
-TRUTHS = ("state-space", "spectral")
+TRUTHS = ("state-space", "spectral", "recorded")
 FILTER_DESIGNS = ("true", "nominal", "estimated")
 #: Where the task point's motion is measured from: "fixed" (earth-fixed: the deck's own
 #: motion) or "semisub" (a crane hook on the semi-submersible alongside: deck minus hook).
@@ -184,7 +184,9 @@ class MotionConfig:
         design sea for "nominal" (default sea state 5).
     truth
         "state-space" (the model is the truth) or "spectral" (random-phase
-        components from the true spectrum; the filter still uses the model).
+        components from the true spectrum; the filter still uses the model), or
+        "recorded": measured motion replayed from ``record``
+        (:class:`ship_env.motion.recorded.RecordedMotion`).
     measured
         measured output channels of the vessel model.
     noise_scale
@@ -219,6 +221,8 @@ class MotionConfig:
     vibration
         the sensors see the hull vibration as the coloured process it is (spectral
         truth only); otherwise as white noise of the same variance, as the filter assumes.
+    record
+        with ``truth="recorded"``: a motion CSV or a folder of them (docs/records.md).
 
     ``filter_design="estimated"`` (spectral truth) is the bank of ``predictor="adaptive"``
     over Hs and modal frequency: the sea estimated on line.
@@ -246,6 +250,7 @@ class MotionConfig:
     swell_heading: float | None = None
     calibrate: bool = False
     vibration: bool = False
+    record: str | None = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -273,6 +278,23 @@ class MotionConfig:
             raise ValueError(f"measured must be distinct output names, got {self.measured!r}")
         set_(self, "measured", measured)
         self._check_hook()
+        self._check_record()
+
+    def _check_record(self) -> None:
+        """truth "recorded" and ``record`` go together; what the replay supports."""
+        if self.truth != "recorded":
+            if self.record is not None:
+                raise ValueError(f"record = {self.record!r} needs truth = 'recorded'")
+            return
+        if self.record is None:
+            raise ValueError("truth = 'recorded' needs record: a motion CSV or a folder of them")
+        object.__setattr__(self, "record", str(self.record))
+        if self.predictor not in ("kalman", "none", "oracle"):
+            raise ValueError(f"predictor = {self.predictor!r} is not available with truth = 'recorded': use "
+                             "'kalman', 'oracle' or 'none'")
+        if self.sea_range is not None or self.hook_on != "fixed":
+            raise ValueError("truth = 'recorded' replays one ship's record: it takes a fixed sea (the filter's "
+                             "design sea) and hook_on = 'fixed'")
 
     def _check_world_parts(self) -> None:
         """The realistic world's parts need the spectral truth; types checked."""

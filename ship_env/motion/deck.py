@@ -69,6 +69,10 @@ def deck_motion(config: MotionConfig, n_envs: int) -> "DeckMotion | WaveFieldMot
         raise TypeError(f"config must be a MotionConfig, got {type(config).__name__}")
     if config.truth == "spectral":
         return WaveFieldMotion(config, n_envs)
+    if config.truth == "recorded":
+        from ship_env.motion.recorded import RecordedMotion
+
+        return RecordedMotion(config, n_envs)
     return DeckMotion(config, n_envs)
 
 
