@@ -11,7 +11,9 @@ pitch, roll)``, ``z = heave - x pitch + y roll`` (m). A record without all three
 forecast as it is, channel by channel. ``kalman`` (a ship model's steady-state filter,
 :class:`predictors.statespace.KalmanAdapter`) needs the three: it is fed heave, pitch
 and roll and forecasts z, pitch, roll at the point from the vessel's model in the given
-sea (the ideal world's matched filter for that sea).
+sea (the ideal world's matched filter for that sea). It starts from a zero state at the
+record's start, and that start is in its scores: it decays over a few of the filter's
+slowest time constants (79 s for the DD-963 in sea state 5), so score long records.
 
 **Errors** are against the record's own future: a measurement, noise included, so they
 are what an operator can check, not the error against the true motion (the benchmark
@@ -56,14 +58,14 @@ def kalman_record_predictor(dt: float, horizons: Sequence[float], point: tuple[f
 
     Fed ``(heave, pitch, roll)`` (m, rad, rad); forecasts ``(z, pitch, roll)`` at
     ``point`` (x fwd, y port, m) for ``horizons`` s, with the sensors' default noise. The
-    model and noise are the ideal world's matched filter (:class:`ship_env.motion.designs.DesignCache`).
+    model and noise are the ideal world's matched filter (:func:`ship_env.motion.recorded.model_filter`).
     """
     import dataclasses
 
     from predictors import KalmanAdapter
-    from predictors.forecast import KalmanPredictor
     from ship_env.envs.config import TaskConfig
-    from ship_env.motion.designs import DesignCache, point_names
+    from ship_env.motion.designs import point_names
+    from ship_env.motion.recorded import model_filter
 
     kwargs = {k: v for k, v in dict(vessel=vessel, sea_state=sea_state, hs=hs, peak_period=peak_period,
                                     heading=heading, speed=speed).items() if v is not None}
@@ -72,13 +74,8 @@ def kalman_record_predictor(dt: float, horizons: Sequence[float], point: tuple[f
     if tuple(config.measured) != SHIP_CHANNELS:
         raise ValueError(f"kalman needs the vessel's measured channels {list(SHIP_CHANNELS)}, it has "
                          f"{list(config.measured)}")
-    cache = DesignCache(config)
-    model = cache.model((config.sea, float(config.speed), float(config.heading)))
     z_name, _, roll_name, pitch_name = point_names()
-    outputs = (z_name, pitch_name, roll_name)
-    predictor = KalmanPredictor(model.A, model.B @ model.B.T, model.output_matrix(config.model_measured),
-                                cache.R_filter, config.dt, model.output_matrix(outputs), config.horizons,
-                                output_names=("z", "pitch", "roll"))
+    predictor = model_filter(config, (z_name, pitch_name, roll_name))
     return KalmanAdapter(predictor, SHIP_CHANNELS, ("z", "pitch", "roll"))
 
 
