@@ -47,7 +47,8 @@ clean:
 # make docs-figures regenerates the figures and tables the pages show (scripts/docs_figures.py,
 # about ten minutes; scripts/model_tables.py, the numbers of docs/model.md, 15 s; the
 # vessel checks; scripts/world_tables.py and world_ablation.py, the worlds' coverage and
-# what each part of the realistic world costs, about 20 minutes). make test
+# what each part of the realistic world costs, about 20 minutes; scripts/forecast_tables.py,
+# docs/forecasting.md's tables, about 20 minutes). make test
 # builds the site too (tests/test_docs.py), so it needs the extra.
 DOCS_STAMP   := $(VENV)/.docs-installed
 SPHINX_BUILD := MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m sphinx -W --keep-going -q -d docs/_build/doctrees
@@ -75,3 +76,4 @@ docs-figures: install
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python scripts/vessel_checks.py
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python scripts/world_tables.py
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python scripts/world_ablation.py
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python scripts/forecast_tables.py
