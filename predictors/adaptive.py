@@ -434,18 +434,30 @@ class AdaptivePredictor:
         each design's posterior variance plus the spread of the designs' means, weighted."""
         x = check_batch("x_post", x_post, self.state_size).reshape(-1, self.state_size)
         X, _, _ = self._split(x)
+        return self._now_with_std(X, self.weights(x))
+
+    def _now_with_std(self, X: np.ndarray, W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         per_design = np.matmul(X.transpose(1, 0, 2), self._C_now)   # (G, N, k)
-        W = self.weights(x)
         mean = np.einsum("Ng,gNk->Nk", W, per_design)
         var = W @ self._var_now + np.einsum("Ng,gNk->Nk", W, (per_design - mean[None]) ** 2)
         return mean, np.sqrt(var)
+
+    def forecast_and_now(self, x_post: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`forecast` and :meth:`now_with_std` in one call (the weights computed once):
+        the same numbers, bit for bit, for the calibrated wave field's every step."""
+        x = check_batch("x_post", x_post, self.state_size).reshape(-1, self.state_size)
+        X, _, _ = self._split(x)
+        W = self.weights(x)
+        return (*self._forecast(X, W, len(x)), *self._now_with_std(X, W))
 
     def forecast(self, x_post: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Forecast mean (N, H, k) and std (N, H, k) of the mixture over the designs."""
         x = check_batch("x_post", x_post, self.state_size).reshape(-1, self.state_size)
         X, _, _ = self._split(x)
-        W = self.weights(x)
-        N, H, k = len(x), len(self.horizons), self.n_outputs
+        return self._forecast(X, self.weights(x), len(x))
+
+    def _forecast(self, X: np.ndarray, W: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray]:
+        H, k = len(self.horizons), self.n_outputs
         means = np.matmul(X.transpose(1, 0, 2), self._M)                      # (G, N, H k)
         mean = np.einsum("Ng,gNf->Nf", W, means)                              # (N, H k)
         # sum_g w_g (s_g^2 + (m_g - mean)^2) = W s^2 + (W m^2 - mean^2), rows of W summing

@@ -72,6 +72,18 @@ def test_adaptive_shape_contract(heave_pitch) -> None:
     assert adaptive.modal_frequency(x).shape == (5,)
 
 
+def test_forecast_and_now_is_forecast_and_now_with_std(heave_pitch) -> None:
+    """The fused call (the wave field's step) gives both calls' numbers, bit for bit."""
+    setup, adaptive = heave_pitch
+    rng = np.random.default_rng(3)
+    x = adaptive.initial_state(4)
+    for _ in range(30):
+        x = adaptive.step(x, rng.standard_normal((4, len(setup.measured))))
+    fused = adaptive.forecast_and_now(x)
+    for got, want in zip(fused, (*adaptive.forecast(x), *adaptive.now_with_std(x))):
+        np.testing.assert_array_equal(got, want)
+
+
 def test_adaptive_converges_on_a_sea_30_percent_off(heave_pitch) -> None:
     """Sea at 0.7 x nominal: the MMAE estimate is within 5 % of the truth after 60 s, and from 200 s on its
     5 s forecasts are within 5 % of the matched filter's error, while the nominal filter's are > 2x worse."""

@@ -533,8 +533,7 @@ class _Predictor:
             std = np.broadcast_to(self.std_model, mean.shape)
             return x, mean, std, x @ self.Cq, np.broadcast_to(self.var0, (len(x), 4))
         x = self.bank.step(x, y)
-        mean, std = self.bank.forecast(x)
-        now, now_std = self.bank.now_with_std(x)
+        mean, std, now, now_std = self.bank.forecast_and_now(x)
         return x, mean, std, now, now_std**2
 
     def step(self, y: np.ndarray) -> None:
