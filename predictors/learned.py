@@ -42,7 +42,7 @@ import numpy as np
 from . import _arguments as args
 from .interface import Forecast, Predictor
 
-__all__ = ["CELLS", "CONFIG_FILE", "WEIGHTS_FILE", "LearnedModel", "LearnedPredictor", "LearnedSpec",
+__all__ = ["CELLS", "CONFIG_FILE", "WEIGHTS_FILE", "LearnedModel", "LearnedPredictor", "LearnedSpec", "Scores",
            "gap_inputs", "score", "train_network"]
 
 CELLS = ("gru", "lstm")

@@ -293,3 +293,21 @@ def test_training_command_is_reproducible(tmp_path, capsys, repo_root) -> None:
     with pytest.raises(SystemExit):
         script.main(["--out", str(tmp_path / "c"), "--iterations", "0"])
     assert "--iterations must be a positive whole number" in capsys.readouterr().err
+
+
+def test_committed_predictor_widens_its_std_in_a_gap() -> None:
+    """A 3 s gap in every channel: the std at its end is wider than without the gap at every
+    horizon, and several times wider at 0.5 s, where the held value is most stale (the
+    network reads the gap flags; trained with 1 % of samples in gaps of mean 1 s)."""
+    from ship_env.studies.learned_predictor import DEFAULT_PATH, load_default, simulate_records
+
+    if not (DEFAULT_PATH / "weights.pt").is_file():
+        pytest.skip("no committed weights (python scripts/train_learned_predictor.py makes them)")
+    p = load_default()
+    inputs, _, _ = simulate_records(4, 700, seed=4242, sea_state=6)
+    gapped = inputs.copy()
+    gapped[:, 600:630] = np.nan
+    plain = np.mean([p.run(x).std[629] for x in inputs], axis=0)
+    wide = np.mean([p.run(x).std[629] for x in gapped], axis=0)
+    assert np.all(wide > plain)
+    assert np.all(wide[0] > 3.0 * plain[0])

@@ -26,13 +26,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--out", type=Path, default=DEFAULT_PATH, metavar="DIR",
                         help="write config.json and weights.pt here (default: the committed predictor's directory)")
-    parser.add_argument("--records", type=positive_int("--records"), default=128,
+    parser.add_argument("--records", type=positive_int("--records"), default=256,
                         help="training records (default %(default)s)")
     parser.add_argument("--record-s", type=positive_float("--record-s"), default=300.0, metavar="S",
                         help="length of each record, s (default %(default)s)")
     parser.add_argument("--validation-records", type=positive_int("--validation-records"), default=32,
                         help="held-out random-sea records; half as many at sea state 6 (default %(default)s)")
-    parser.add_argument("--iterations", type=positive_int("--iterations"), default=500,
+    parser.add_argument("--iterations", type=positive_int("--iterations"), default=1500,
                         help="optimiser steps (default %(default)s)")
     parser.add_argument("--batch", type=positive_int("--batch"), default=48,
                         help="windows per step (default %(default)s)")

@@ -130,9 +130,9 @@ def bound(sea_state: int = 6, **env_kwargs: Any) -> dict[str, Any]:
             "error_pct": {q: pct[:, j].round(2).tolist() for j, q in enumerate(("z", "vz", "roll", "pitch"))}}
 
 
-def train_and_validate(out: Path | str | None = DEFAULT_PATH, *, records: int = 128, record_s: float = 300.0,
+def train_and_validate(out: Path | str | None = DEFAULT_PATH, *, records: int = 256, record_s: float = 300.0,
                        validation_records: int = 32, hidden: int = 64, layers: int = 1, cell: str = "gru",
-                       iterations: int = 500, batch: int = 48, warmup_s: float = 20.0, window_s: float = 40.0,
+                       iterations: int = 1500, batch: int = 48, warmup_s: float = 20.0, window_s: float = 40.0,
                        learning_rate: float = 3e-3, gap_rate: float = 0.01, seed: int = TRAIN_SEED,
                        with_bound: bool = True, progress: bool = True,
                        log: Callable[[str], Any] = print) -> tuple[LearnedModel, dict[str, Any]]:
@@ -175,7 +175,12 @@ def train_and_validate(out: Path | str | None = DEFAULT_PATH, *, records: int = 
     model.record["validation"] = validation
     model.record["wall_time_s"] = {"simulation": round(simulated, 1), "training": round(trained, 1),
                                    "total": round(time.perf_counter() - clock, 1)}
-    model.record["command"] = "python scripts/train_learned_predictor.py"
+    model.record["command"] = {"run": "python scripts/train_learned_predictor.py (or ship-env train-predictor)",
+                               "arguments": {"records": records, "record_s": record_s,
+                                             "validation_records": validation_records, "hidden": hidden,
+                                             "layers": layers, "cell": cell, "iterations": iterations,
+                                             "batch": batch, "warmup_s": warmup_s, "window_s": window_s,
+                                             "learning_rate": learning_rate, "gap_rate": gap_rate, "seed": seed}}
     if out is not None:
         from ship_env.files import atomic_directory
 
