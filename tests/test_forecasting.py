@@ -159,3 +159,15 @@ def test_a_trained_learned_predictor_joins_as_a_row(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="warm-up"):
         study.forecast_benchmark("ideal", horizons=HORIZONS, n_envs=1, steps=10, warmup=1.0,
                                  predictors=["persistence"], learned=tmp_path / "gru")
+
+
+def test_unusable_out_exits_2_before_any_work(tmp_path: Path, capsys) -> None:
+    import time
+
+    (tmp_path / "file").write_text("someone's file\n")
+    started = time.perf_counter()
+    assert main(["forecast-benchmark", "--envs", "64", "--out", str(tmp_path / "file")]) == 2
+    assert time.perf_counter() - started < 2.0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err and "existing file" in err, err
+    assert (tmp_path / "file").read_text() == "someone's file\n"

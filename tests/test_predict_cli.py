@@ -115,3 +115,12 @@ def test_bad_input_exits_2_with_one_line(case: str, fragment: str, tmp_path: Pat
     assert main(["predict", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err
+
+
+def test_unusable_out_exits_2_and_writes_nothing(tmp_path: Path, capsys) -> None:
+    source = _simulated_csv(tmp_path / "run.csv", 200)
+    (tmp_path / "file").write_text("someone's file\n")
+    assert main(["predict", "--input", str(source), "--predictor", "persistence", "--out", str(tmp_path / "file")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err and "existing file" in err, err
+    assert (tmp_path / "file").read_text() == "someone's file\n"
