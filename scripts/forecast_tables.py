@@ -6,7 +6,10 @@ Each table is ``ship-env forecast-benchmark --world WORLD [--sea-state 6]`` with
 defaults (8 records x 300 s scored after a 300 s warm-up, seed 0): the landing env's
 task point, the DD-963 from BEM data at 4.72 m/s in waves 135 deg off the bow. Sea
 state 5 is the filters' nominal sea (so kalman-nominal is kalman-matched there); sea
-state 6 shows the nominal design on a sea it was not designed for.
+state 6 shows the nominal design on a sea it was not designed for. When the learned
+predictor's committed weights exist (``ship_env/data/predictors/gru-realistic``,
+``ship_env.studies.learned_predictor.DEFAULT_PATH``), it joins every table as the row
+``learned`` (``--learned DIR`` of the command).
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from ship_env.files import write_atomic  # noqa: E402
 from ship_env.studies.forecasting import forecast_benchmark, markdown_table, plot  # noqa: E402
 
 CASES = (("ideal", 5), ("realistic", 5), ("ideal", 6), ("realistic", 6))
+#: The learned predictor's committed weights (a row of every table once they exist).
+LEARNED = ROOT / "ship_env" / "data" / "predictors" / "gru-realistic"
 
 
 def main() -> None:
@@ -32,7 +37,7 @@ def main() -> None:
         name = f"forecast_{world}_ss{sea_state}"
         if only and name not in only:
             continue
-        payload = forecast_benchmark(world, sea_state=sea_state)
+        payload = forecast_benchmark(world, sea_state=sea_state, learned=LEARNED if LEARNED.is_dir() else None)
         table = markdown_table(payload)
         write_atomic(ROOT / "docs" / "tables" / f"{name}.md", table)
         write_atomic(ROOT / "results" / "forecasting" / f"{name}.json", json.dumps(payload, indent=2) + "\n")
