@@ -171,3 +171,15 @@ def test_unusable_out_exits_2_before_any_work(tmp_path: Path, capsys) -> None:
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--out" in err and "existing file" in err, err
     assert (tmp_path / "file").read_text() == "someone's file\n"
+
+
+@pytest.mark.slow
+def test_no_predictor_beats_the_realistic_bound_beyond_sampling_error() -> None:
+    """The realistic world's bound is predictor='optimal': a different computation from every row."""
+    payload = study.forecast_benchmark("realistic", horizons=HORIZONS, n_envs=3, steps=600, warmup=180.0, seed=8,
+                                       predictors=["kalman-matched", "persistence", "identified-kalman"])
+    assert payload["rows"][0]["predictor"] == "bound" and "optimal" in payload["rows"][0]["source"]
+    for row in payload["rows"][3:]:
+        gap, se = np.array(row["gap_to_bound_pct"]), np.array(row["gap_se_pct"])
+        assert np.all(gap >= -3.0 * se - 0.05), (row["predictor"], row["channel"], gap, se)
+        assert np.any(gap > 0.5)    # and the bound is below them, not level by construction
