@@ -41,7 +41,8 @@ def test_the_adaptive_bank_sees_the_same_records() -> None:
 @pytest.mark.slow
 def test_realistic_records_do_not_depend_on_the_predictor_setting() -> None:
     kalman = study.simulate("realistic", 2, 100, 1, horizons=HORIZONS, predictor="kalman", filter_design="true")
-    optimal = study.simulate("realistic", 2, 100, 1, horizons=HORIZONS, predictor="optimal")
+    optimal = study.simulate("realistic", 2, 100, 1, horizons=HORIZONS, predictor="wiener", filter_design="true",
+                             calibrate=False)
     assert np.array_equal(kalman.measured, optimal.measured)
     assert np.array_equal(kalman.true_future, optimal.true_future)
 
@@ -159,3 +160,27 @@ def test_a_trained_learned_predictor_joins_as_a_row(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="warm-up"):
         study.forecast_benchmark("ideal", horizons=HORIZONS, n_envs=1, steps=10, warmup=1.0,
                                  predictors=["persistence"], learned=tmp_path / "gru")
+
+
+def test_unusable_out_exits_2_before_any_work(tmp_path: Path, capsys) -> None:
+    import time
+
+    (tmp_path / "file").write_text("someone's file\n")
+    started = time.perf_counter()
+    assert main(["forecast-benchmark", "--envs", "64", "--out", str(tmp_path / "file")]) == 2
+    assert time.perf_counter() - started < 2.0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err and "existing file" in err, err
+    assert (tmp_path / "file").read_text() == "someone's file\n"
+
+
+@pytest.mark.slow
+def test_no_predictor_beats_the_realistic_bound_beyond_sampling_error() -> None:
+    """The realistic world's bound is predictor='wiener' for the true sea: a different computation from every row."""
+    payload = study.forecast_benchmark("realistic", horizons=HORIZONS, n_envs=3, steps=600, warmup=180.0, seed=8,
+                                       predictors=["kalman-matched", "persistence", "identified-kalman"])
+    assert payload["rows"][0]["predictor"] == "bound" and "optimal" in payload["rows"][0]["source"]
+    for row in payload["rows"][3:]:
+        gap, se = np.array(row["gap_to_bound_pct"]), np.array(row["gap_se_pct"])
+        assert np.all(gap >= -3.0 * se - 0.05), (row["predictor"], row["channel"], gap, se)
+        assert np.any(gap > 0.5)    # and the bound is below them, not level by construction

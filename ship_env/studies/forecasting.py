@@ -14,7 +14,7 @@ seeded generator, and scores on the last ``steps`` samples of each:
   estimated on line: the realistic world's bank, ``filter_design="estimated"``; in the
   ideal world the bank over modal frequencies, ``predictor="adaptive"``);
 - the **bound**: the optimal linear predictor of the true process from the same noisy
-  measurements. In the realistic world the motion core's ``predictor="optimal"``
+  measurements. In the realistic world the motion core's ``predictor="wiener", filter_design="true"``
   (:func:`ship_env.motion.field.optimal_predictor`, 40 s of past); in the ideal world
   the truth *is* the filter's model and its sensor noise is white, so the matched
   steady-state Kalman filter is the optimal linear predictor: the ``bound`` row there is
@@ -156,8 +156,12 @@ def _core_settings(world: str) -> dict[str, tuple[dict[str, Any], str]]:
         "kalman-nominal": ({"predictor": "kalman", "filter_design": "nominal"},
                            "Kalman filter designed for the nominal sea (sea state 5)"),
         "kalman-estimated": ({"predictor": "kalman", "filter_design": "estimated"},
-                             "the world's bank over Hs and modal frequency, the sea estimated on line"),
-        "bound": ({"predictor": "optimal"},
+                             "bank of three-sector Kalman filters over Hs and modal frequency, the sea estimated "
+                             "on line"),
+        "wiener-estimated": ({"predictor": "wiener", "filter_design": "estimated"},
+                             "the world's predictor: optimal linear predictors of 7 x 11 seas (Hs x modal "
+                             "frequency) weighted on line, the sea estimated"),
+        "bound": ({"predictor": "wiener", "filter_design": "true", "calibrate": False},
                   "optimal linear predictor from the same noisy measurements (40 s of past), the sea's "
                   "exact statistics known"),
     }
@@ -460,7 +464,7 @@ def _bound_note(payload: dict[str, Any]) -> str:
         return ("The bound is the matched Kalman filter: in the ideal world the truth is its model and the "
                 "sensor noise white, so no linear predictor from the same measurements does better.")
     return ("The bound is the optimal linear predictor from the same noisy measurements (40 s of past), the "
-            "sea's exact directional statistics known (predictor='optimal').")
+            "sea's exact directional statistics known (predictor='wiener', filter_design='true').")
 
 
 def plot(payload: dict[str, Any], channel: str = "z") -> Any:
