@@ -37,14 +37,16 @@ import numpy as np
 
 from agents.files import save_figure_atomic, write_atomic
 from agents.rules import RULE_AGENTS, RuleAgent, TaskSpec, make_rule_agent, parse_agent_spec
-from agents.training import PREDICTORS as TRAINED_PREDICTORS, load_model
+from agents.training import load_model
 from ship_env.envs.config import DEFAULT_SEA_STATE
 from ship_env.motion import DEFAULT_HEADING, DEFAULT_SPEED, PREDICTORS as ENV_PREDICTORS
 
 DEFAULT_AGENTS = ("immediate", "non-predictive", "predictive", "oracle")
-#: The views, each named after the env predictor whose observation it reproduces: what a
-#: policy can be trained to observe (agents.training.PREDICTORS), the rule agents included.
-VIEWS = TRAINED_PREDICTORS
+#: The views, each named after the env predictor whose observation it reproduces: forecasts
+#: as the env gives them ("kalman": any forecasting predictor, "wiener" and "adaptive" have
+#: its layout), none, or the truth; what a policy trained on agents.training.PREDICTORS and
+#: the rule agents observe.
+VIEWS = ("kalman", "none", "oracle")
 #: Env predictors whose observation the views are cut from: those whose forecasts are
 #: estimates (same layout, own forecasts); "none" has no forecast blocks to fill, and
 #: "oracle" is what the views make of the truth.

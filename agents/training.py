@@ -57,7 +57,9 @@ class TrainConfig:
 
     algo: str
     env: str = DEFAULT_ENV
-    predictor: str = "kalman"
+    #: What the agent observes (the env's predictor): None the world's forecasts (the ideal
+    #: world's Kalman filter, the realistic world's optimal predictors), or one of PREDICTORS.
+    predictor: str | None = None
     timesteps: int = 100_000
     seed: int = 0
     n_envs: int = 32                     # batched envs: wide rollouts, few policy calls
@@ -86,7 +88,8 @@ class TrainConfig:
         """Check the choices and fill in what they imply (SAC's continuous actions, the
         algorithm's hyperparameters); returns ``self``. ValueError names a bad choice."""
         check_choice("algo", self.algo, ALGOS)
-        check_choice("predictor", self.predictor, PREDICTORS)
+        if self.predictor is not None:
+            check_choice("predictor", self.predictor, PREDICTORS)
         continuous = bool(self.env_kwargs.get("continuous", False))
         if self.algo == "sac" and not continuous:
             if self.env != "ShipLanding-v0":
@@ -113,7 +116,8 @@ def make_env(config: TrainConfig, n_envs: int, seed: int) -> Any:
 
     from ship_env.envs.sb3 import make_sb3_vec_env
 
-    kwargs = {**config.env_kwargs, "predictor": config.predictor}
+    kwargs = dict(config.env_kwargs) if config.predictor is None else {**config.env_kwargs,
+                                                                       "predictor": config.predictor}
     return VecMonitor(make_sb3_vec_env(config.env, n_envs=n_envs, seed=seed, **kwargs))
 
 

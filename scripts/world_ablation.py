@@ -20,13 +20,15 @@ from agents import benchmark as bench  # noqa: E402
 from ship_env.files import write_atomic  # noqa: E402
 
 SEA_STATE = 6
-EPISODES = 100
+EPISODES = 60
 AGENTS = ("non-predictive", "predictive", "oracle")
 OUT = ROOT / "docs" / "tables" / "world_ablation.md"
 #: (label, env keywords): the realistic world, one part back to ideal at a time, the ideal world.
 VARIANTS = (
     ("realistic world", {"world": "realistic"}),
-    ("... with the true sea known (filter_design='true')", {"world": "realistic", "filter_design": "true"}),
+    ("... the bound: the true sea known (filter_design='true')", {"world": "realistic", "filter_design": "true",
+                                                                   "calibrate": False}),
+    ("... the Kalman bank instead (predictor='kalman')", {"world": "realistic", "predictor": "kalman"}),
     ("... long-crested (spreading='long-crested')", {"world": "realistic", "spreading": "long-crested"}),
     ("... std not calibrated (calibrate=False)", {"world": "realistic", "calibrate": False}),
     ("... no hull vibration (vibration=False)", {"world": "realistic", "vibration": False}),

@@ -302,7 +302,7 @@ def test_train_evaluate_benchmark_tiny(tmp_path: Path, capsys) -> None:
                  "--eval-episodes", "2", "--checkpoint-freq", "256", "--seed", "3", "--out", str(out), "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)
     config = json.loads((out / "config.json").read_text())
-    assert config["algo"] == "ppo" and config["predictor"] == "kalman" and config["seed"] == 3
+    assert config["algo"] == "ppo" and config["predictor"] is None and config["seed"] == 3
     assert (out / "model.zip").exists() and (out / "evaluations.npz").exists() and list((out / "checkpoints").iterdir())
     assert payload["model"].endswith("model.zip")
     assert main(["evaluate", "--model", str(out / "model.zip"), "--episodes", "4", "--json"]) == 0

@@ -129,8 +129,9 @@ def test_std_covers_in_the_ideal_world():
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="issue 11's coverage goal is not met in the realistic world yet: the "
-                   "calibrated std covers 36-63 % (+-1 sd) and 59-87 % (+-2 sd) at worst, short horizons "
-                   "worst (docs/tables/world_coverage.md); strict: passing means the goal is met, update it")
+                   "calibrated std covers 62-74 % (+-1 sd) and 91-92.5 % (+-2 sd) at worst: the errors' "
+                   "tails are heavier than a Gaussian's (docs/tables/world_coverage.md); strict: passing "
+                   "means the goal is met, update it")
 def test_calibrated_std_covers_in_the_realistic_world():
     """The realistic world on the default vessel: the +-1 sd and +-2 sd intervals of every
     quantity at every horizon cover 68 +- 5 % and 95 +- 3 % of what follows."""
@@ -161,9 +162,10 @@ def test_env_worlds_and_their_defaults():
     cfg = realistic.unwrapped.config
     assert (cfg.world, cfg.truth, cfg.calibrate, cfg.vibration) == ("realistic", "spectral", True, True)
     assert cfg.spreading == world_settings("realistic")["spreading"]
-    assert gym.make("ShipLanding-v0", world="realistic").unwrapped.config.filter_design == "estimated"
+    default = gym.make("ShipLanding-v0", world="realistic").unwrapped.config
+    assert (default.filter_design, default.predictor) == ("estimated", "wiener")
     ideal = gym.make("ShipLanding-v0").unwrapped.config
-    assert (ideal.world, ideal.truth) == ("ideal", "state-space")
+    assert (ideal.world, ideal.truth, ideal.predictor) == ("ideal", "state-space", "kalman")
     # Explicit keywords override parts of the world.
     mixed = gym.make("ShipLanding-v0", world="realistic", filter_design="nominal", spreading="long-crested")
     assert (mixed.unwrapped.config.filter_design, mixed.unwrapped.config.spreading) == ("nominal", None)

@@ -58,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(result.to_json())
     else:
-        header = f"## {name} on {env_id} (predictor {predictor}), seeds {args.seed}..{args.seed + args.episodes - 1}"
+        shown = predictor if predictor is not None else "of the world"
+        header = f"## {name} on {env_id} (predictor {shown}), seeds {args.seed}..{args.seed + args.episodes - 1}"
         sys.stdout.write(bench.markdown_summary(result.summaries, result.seas, header))
     return 0

@@ -38,7 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--algo", choices=ALGOS, required=True, help="SB3 algorithm")
     add_env_argument(parser)
     parser.add_argument("--predictor", choices=PREDICTORS, default=default.predictor,
-                        help="what the agent observes: Kalman forecasts (default), none, or the true future")
+                        help="what the agent observes: the world's forecasts (default: the Kalman filter in the "
+                             "ideal world, the optimal predictors in the realistic), 'kalman' or 'wiener' "
+                             "forecasts, none, or the true future")
     parser.add_argument("--timesteps", type=positive_int("--timesteps"), default=default.timesteps,
                         help=f"training env steps (default {default.timesteps})")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="run directory")
@@ -82,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"ship-env train: note: {note}", file=sys.stderr)
     started = time.perf_counter()
     with output_directory(args.out, OWNED) as tmp:  # checks --out now, replaces it as a whole at the end
-        with progress_bar(f"train {args.algo} {args.env} ({args.predictor})", total=args.timesteps,
+        with progress_bar(f"train {args.algo} {args.env} ({args.predictor or 'forecasts'})", total=args.timesteps,
                           unit="step") as bar:
             path = args.out / train(config, tmp, progress=bar.update).relative_to(tmp)
     elapsed = time.perf_counter() - started
