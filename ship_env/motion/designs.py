@@ -62,7 +62,8 @@ DISK_CACHE_FILES = {"bank": 32, "model": 2048, "particulars": 64}
 def cache_dir() -> Path | None:
     """Where built adaptive banks are kept across processes: ``$SHIP_ENV_CACHE_DIR`` if set
     ("" or "off" turns the disk cache off), else ``$XDG_CACHE_HOME/ship-env`` (default
-    ``~/.cache/ship-env``)."""
+    ``~/.cache/ship-env``). The files are pickles, read back with ``pickle.load``: point it
+    only at a directory no one else can write."""
     value = os.environ.get("SHIP_ENV_CACHE_DIR")
     if value is not None:
         return None if value.strip().lower() in ("", "0", "off", "none") else Path(value)
