@@ -91,7 +91,9 @@ class LearnedSpec:
     horizons : (H,) forecast times, s (multiples of dt).
     input_mean, input_scale : (m,) normalisation of the channels, their units.
     output_mean, output_scale : (k,) normalisation of the outputs, their units.
-    cell : "gru" or "lstm"; hidden : units per layer; layers : recurrent layers.
+    cell : "gru" or "lstm".
+    hidden : units per recurrent layer.
+    layers : recurrent layers.
     warmup_steps : samples fed before the first forecast is issued.
     """
 
@@ -183,7 +185,7 @@ class LearnedModel:
     Parameters
     ----------
     spec : what the network takes and gives.
-    network : the torch module (:func:`_network` of spec); None builds an untrained one.
+    network : the torch module built for spec (a GRU or LSTM and its head); None builds an untrained one.
     record : JSON-ready facts saved beside the weights (training data, settings, numbers).
     """
 

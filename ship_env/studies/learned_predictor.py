@@ -9,7 +9,7 @@ Training seas are random: Hs and peak period drawn uniformly per record over sea
 4-7 (Bales 1983: Hs 1.88-7.5 m, Tp 8.8-15 s), short-crested, at one heading and speed
 (the envs' defaults: 135 deg, 4.72 m/s); the validation uses other seeds, on the same
 random seas and on the fixed sea state 6, where the optimal linear predictor
-(:func:`ship_env.motion.field.optimal_predictor`) gives the bound.
+(``ship_env.motion.field.optimal_predictor``) gives the bound.
 
 ``python scripts/train_learned_predictor.py`` runs :func:`train_and_validate` and saves
 the result in :data:`DEFAULT_PATH`.
@@ -26,8 +26,8 @@ import numpy as np
 from predictors.learned import LearnedModel, LearnedPredictor, score, train_network
 from ship_env.sea.state import SEA_STATE_TABLE
 
-__all__ = ["DEFAULT_PATH", "TRAIN_SEED", "VALIDATION_SEED", "load_default", "simulate_records",
-           "train_and_validate", "validate"]
+__all__ = ["DEFAULT_PATH", "SEA_STATES", "TRAIN_SEED", "VALIDATION_SEED", "bound", "load_default", "sea_keywords",
+           "simulate_records", "train_and_validate", "validate"]
 
 #: Where the trained predictor lives (config.json + weights.pt).
 DEFAULT_PATH = Path(__file__).resolve().parents[1] / "data" / "predictors" / "gru-realistic"
