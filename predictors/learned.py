@@ -259,8 +259,9 @@ class LearnedPredictor(Predictor):
     horizons : a subset of the model's horizons, s (default all).
     outputs : a subset of the model's outputs (default all).
 
-    ``update`` runs the cell one sample at a time and carries its state; ``run`` makes one
-    forward pass over the whole record (the same numbers to float32 round-off). The std
+    ``update`` runs the cell over the samples it is given (one, or n in one pass) and
+    carries its state; ``run`` makes one forward pass over the whole record (the same
+    numbers as sample-by-sample updates to float32 round-off). The std
     is the network's predicted std. Forecasts are NaN until ``warmup_steps`` samples have
     been fed. Gaps: the last measured value is held and flagged (module docstring).
     ``outputs`` are generally not measured channels (the landing spot's z, vz, roll,
@@ -323,11 +324,24 @@ class LearnedPredictor(Predictor):
         return Forecast(mean * scale + offset, std * scale)
 
     def _step(self, y: np.ndarray) -> None:
+        self._feed(y[None])
+
+    def _feed(self, samples: np.ndarray) -> tuple[Any, Any]:
+        """Run the cell over samples (n, m) from the current state; keep the last forecast.
+        Returns the network's mean and log-std (1, n, H, k) for every sample."""
         torch = _torch()
-        x, self._held = gap_inputs(y[None], self._in_mean, self._in_scale, self._held)
+        x, self._held = gap_inputs(samples, self._in_mean, self._in_scale, self._held)
         with torch.no_grad():
             mean, log_std, self._state = self.model.network(torch.from_numpy(x[None]), self._state)
-        self._last = self._decode(mean[0, 0], log_std[0, 0])
+        self._last = self._decode(mean[0, -1], log_std[0, -1])
+        return mean, log_std
+
+    def update(self, y: np.ndarray | Sequence[float]) -> None:
+        """Feed one sample (m,) or n consecutive samples (n, m), n in one forward pass; NaN = gap."""
+        samples = self._samples("y", y, allow_1d=True)
+        if len(samples):
+            self._feed(samples)
+            self.steps_seen += len(samples)
 
     def forecast(self) -> Forecast:
         """Mean and std (H, k), NaN until warmup_steps samples have been fed."""
@@ -338,18 +352,14 @@ class LearnedPredictor(Predictor):
 
     def run(self, record: np.ndarray) -> Forecast:
         """Reset, then forecast after every sample of ``record`` (T, m) in one forward pass."""
-        torch = _torch()
         samples = self._samples("record", record, allow_1d=False)
         self.reset()
         shape = (len(samples), len(self.horizons), self.n_outputs)
         if len(samples) == 0:
             return Forecast(np.empty(shape), np.empty(shape))
-        x, self._held = gap_inputs(samples, self._in_mean, self._in_scale, self._held)
-        with torch.no_grad():
-            mean, log_std, self._state = self.model.network(torch.from_numpy(x[None]), None)
+        mean, log_std = self._feed(samples)
         out = self._decode(mean[0], log_std[0])
         self.steps_seen = len(samples)
-        self._last = Forecast(out.mean[-1].copy(), out.std[-1].copy())
         early = min(self.warmup_steps - 1, len(samples))
         out.mean[:early] = np.nan
         out.std[:early] = np.nan

@@ -105,6 +105,12 @@ def test_run_equals_stepwise_updates_with_gaps(cell: str) -> None:
         f = q.forecast()
         np.testing.assert_allclose(f.mean, batch.mean[t], rtol=1e-5, atol=1e-6, equal_nan=True)
         np.testing.assert_allclose(f.std, batch.std[t], rtol=1e-5, atol=1e-6, equal_nan=True)
+    # n samples in one update: the same state as n single updates
+    r = LearnedPredictor(model)
+    r.update(record[:25])
+    r.update(record[25:])
+    assert r.steps_seen == 40
+    np.testing.assert_allclose(r.forecast().mean, batch.mean[-1], rtol=1e-5, atol=1e-6)
     # run leaves the state where it ended: one more sample continues the record
     p.update([0.3, 0.3])
     q.update([0.3, 0.3])
