@@ -117,7 +117,9 @@ def test_noise_scaled_predictor_equals_the_built_one() -> None:
 
 
 # --------------------------------------------------------------------------- the vessels
-@pytest.mark.parametrize("vessel, gap", [("dd963-papers", 1e-12), ("dd963", 2e-4), ("s175", 2e-4),
+# dd963-papers: exact up to round-off (its filter's gain is Hs by construction); the cascade's
+# products put that at ~1e-12 of the peak (1.2e-12 seen on this machine), so 1e-10.
+@pytest.mark.parametrize("vessel, gap", [("dd963-papers", 1e-10), ("dd963", 2e-4), ("s175", 2e-4),
                                          ("semisub", None)])
 def test_height_is_a_gain_of_the_vessel_models(vessel: str, gap: float | None) -> None:
     """A sea filter's gain is linear in Hs at a fixed spectral shape: the papers' filter by
