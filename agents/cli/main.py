@@ -25,7 +25,7 @@ from types import ModuleType
 from typing import Sequence
 
 from agents.cli import (benchmark, evaluate, export_model, forecast_benchmark, predict, predictability, sensitivity,
-                        train, vessel)
+                        train, train_predictor, vessel)
 
 #: Subcommand name -> its module, in the order ``ship-env --help`` lists them.
 SUBCOMMANDS: dict[str, ModuleType] = {
@@ -38,6 +38,7 @@ SUBCOMMANDS: dict[str, ModuleType] = {
     "vessel": vessel,
     "forecast-benchmark": forecast_benchmark,
     "predict": predict,
+    "train-predictor": train_predictor,
 }
 
 
