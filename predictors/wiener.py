@@ -13,8 +13,8 @@ finite-memory, discrete form, i.e. the normal equations)
 
 with the error covariance ``R_qq(0) - Sigma_qy Sigma_yy^{-1} Sigma_yq``. For Gaussian
 processes no predictor from the same M measurements does better; as M grows the error
-decreases to the infinite-past (Wiener-Kolmogorov) limit, which :func:`ship_env.studies.bound`
-shows it has reached by doubling M.
+decreases to the infinite-past (Wiener-Kolmogorov) limit (the envs' 40 s are within 1 % of
+60 s at every horizon: docs/worlds.md).
 
 Plain arrays; no ``ship_env`` import.
 """

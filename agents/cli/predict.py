@@ -8,7 +8,7 @@ kalman (the --vessel model's filter in the given sea). Writes to --out the forec
 (forecasts.csv), the rms error per channel and horizon against the record's own later
 samples next to persistence's (error.md, results.json), a plot (predict.png) and a
 quiescent-period indicator over time (in forecasts.csv: the forecast probability that
-|z| stays under --quiet-limit at every horizon up to --quiet-window s, and whether it
+abs(z) stays under --quiet-limit at every horizon up to --quiet-window s, and whether it
 did). --json prints one object: ``horizons_s``, ``channels``, ``rms_error_pct`` and
 ``persistence_rms_error_pct`` (channel -> list over the horizons), ``predictor``, ...
 ship_env.studies.recorded says how.
@@ -49,7 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--point", type=number_list("--point"), default=None, metavar="X,Y",
                         help="task point, m from the CG (x forward, y to port; default the flight-deck spot -50,0)")
     parser.add_argument("--quiet-limit", type=positive_float("--quiet-limit"), default=0.5, metavar="M",
-                        help="quiescence band: |z| below this, m (default 0.5)")
+                        help="quiescence band: abs(z) below this, m (default 0.5)")
     parser.add_argument("--quiet-window", type=positive_float("--quiet-window"), default=5.0, metavar="S",
                         help="the band must hold at every horizon up to this, s (default 5)")
     add_out_argument(parser, "forecasts.csv, error.md, results.json and predict.png")

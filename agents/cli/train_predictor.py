@@ -1,6 +1,6 @@
 """Train the learned predictor (a GRU, Gaussian NLL) on simulated realistic-world records and save it.
 
-Simulates training and validation records (:mod:`ship_env.studies.learned_predictor`:
+Simulates training and validation records (ship_env.studies.learned_predictor:
 random seas over sea states 4-7 at 135 deg and 4.72 m/s, the noisy heave, pitch and roll
 at the CG as inputs, the landing spot's true z, vz, roll and pitch at the envs' horizons
 as targets), trains with a fixed seed on one CPU thread, validates on held-out seeds

@@ -65,7 +65,9 @@ from ship_env.sea.encounter import encounter_frequencies
 from ship_env.simulate import MeasurementModel, energy_quantile_range, folded_coefficients, spectral_bin_edges
 from ship_env.vessels.response import response_table
 
-__all__ = ["WaveFieldMotion", "SPECTRAL_COMPONENTS", "WARMUP_S", "BANK_WARMUP_S", "AVERAGE", "QUANTILE_GAIN"]
+__all__ = ["WaveFieldMotion", "SPECTRAL_COMPONENTS", "WARMUP_S", "BANK_WARMUP_S", "AVERAGE", "QUANTILE_GAIN",
+           "OPTIMAL_MEMORY_S", "OPTIMAL_BANK", "optimal_predictor", "optimal_bank", "SensorNoise", "sensor_noise",
+           "sea_systems", "fixed_sea"]
 
 #: The task point's quantities every motion core gives, in this order: z m (up), vz m/s,
 #: roll rad, pitch rad.
