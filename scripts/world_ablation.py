@@ -1,6 +1,6 @@
 """What each part of the realistic world costs the forecasts: docs/tables/world_ablation.md.
 
-    python scripts/world_ablation.py            # prints the table and writes the file (~15 min)
+    python scripts/world_ablation.py            # prints the table and writes the file (~20 min)
 
 ShipLanding-v0 in sea state 6 (the envs' condition, 4.72 m/s, waves 135 deg), the
 non-predictive, predictive and oracle rule agents on common seeds, in the realistic
@@ -20,7 +20,7 @@ from agents import benchmark as bench  # noqa: E402
 from ship_env.files import write_atomic  # noqa: E402
 
 SEA_STATE = 6
-EPISODES = 60
+EPISODES = 40
 AGENTS = ("non-predictive", "predictive", "oracle")
 OUT = ROOT / "docs" / "tables" / "world_ablation.md"
 #: (label, env keywords): the realistic world, one part back to ideal at a time, the ideal world.
@@ -31,10 +31,6 @@ VARIANTS = (
     ("... the Kalman bank instead (predictor='kalman')", {"world": "realistic", "predictor": "kalman"}),
     ("... long-crested (spreading='long-crested')", {"world": "realistic", "spreading": "long-crested"}),
     ("... std not calibrated (calibrate=False)", {"world": "realistic", "calibrate": False}),
-    ("... no hull vibration (vibration=False)", {"world": "realistic", "vibration": False}),
-    ("spectral truth only (long-crested, true sea, no calibration, no vibration)",
-     {"world": "realistic", "filter_design": "true", "spreading": "long-crested", "calibrate": False,
-      "vibration": False}),
     ("ideal world", {"world": "ideal"}),
 )
 

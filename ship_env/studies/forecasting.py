@@ -62,8 +62,9 @@ __all__ = ["CORE_ROWS", "OUTPUTS", "RECORD_CHANNELS", "RECORD_PREDICTORS", "Reco
 RECORD_CHANNELS = ("z", "pitch", "roll")
 #: Quantities scored, in this order (a subset of ship_env.motion.DeckMotion.QUANTITIES).
 OUTPUTS = ("z", "roll", "pitch")
-#: Motion-core rows and the row names: the Kalman variants and the bound.
-CORE_ROWS = ("kalman-matched", "kalman-nominal", "kalman-estimated", "bound")
+#: Motion-core rows and the row names: the Kalman variants, the realistic world's own
+#: predictor (optimal linear predictors, the sea estimated; realistic world only) and the bound.
+CORE_ROWS = ("kalman-matched", "kalman-nominal", "kalman-estimated", "wiener-estimated", "bound")
 #: Default warm-up, s: the autoregressive predictor's fitted window (300 s); the
 #: identified Kalman identifies its model from the first 180 s of it.
 DEFAULT_WARMUP_S = 300.0
@@ -281,7 +282,7 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
     dict with ``world``, ``vessel``, ``sea`` (hs m, peak_period s, heading deg, speed
     m/s), ``envs``, ``steps``, ``warmup_s``, ``seed``, ``horizons_s``, ``quantities``,
     ``measured_identical`` (True: checked) and ``rows``: per predictor and quantity
-    ``predictor``, ``world``, ``vessel``, ``channel``, ``kind`` ("kalman", "bound",
+    ``predictor``, ``world``, ``vessel``, ``channel``, ``kind`` ("kalman", "wiener", "bound",
     "data-driven"), ``source``, lists over the horizons ``rms_error_pct``,
     ``coverage_1sd``, ``coverage_2sd`` (%), ``gap_to_bound_pct`` and ``gap_se_pct``
     (points of the rms motion).
@@ -330,7 +331,7 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
                              f"{learned_predictor.warmup_steps * dt:g} s warm-up")
 
     # The motion-core rows: the bound first (every gap is to it), then the Kalman variants.
-    core_order = ["bound"] + [name for name in CORE_ROWS if name != "bound" and name in wanted]
+    core_order = ["bound"] + [name for name in CORE_ROWS if name != "bound" and name in wanted and name in settings]
     if world == "ideal":
         core_order = ["kalman-matched"] + [n for n in core_order if n not in ("bound", "kalman-matched")]
     scores: dict[str, _Score] = {}
@@ -402,7 +403,8 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
         gap_se = gap_env.std(axis=0, ddof=1) / np.sqrt(n_envs) if n_envs > 1 else np.full(gap_env.shape[1:], np.nan)
         bound_rms = 100.0 * np.sqrt(bound.sq.sum(axis=0) / np.maximum(bound.count.sum(axis=0), 1)
                                     / power.mean(axis=0)[None, :])
-        kind = "bound" if name == "bound" else ("kalman" if name.startswith("kalman") else "data-driven")
+        kind = "bound" if name == "bound" else ("kalman" if name.startswith("kalman") else
+                                                ("wiener" if name.startswith("wiener") else "data-driven"))
         for j, channel in enumerate(OUTPUTS):
             rows.append({
                 "predictor": name, "world": world, "vessel": base.vessel, "channel": channel, "kind": kind,
