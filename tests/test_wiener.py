@@ -131,3 +131,21 @@ def test_bank_finds_the_design_of_the_process() -> None:
     # The std mixes the designs' variances by probability: the other's hop-fed 1e-3 weighs in.
     np.testing.assert_allclose(std[:, 1, 0], np.sqrt(1 - 0.95**6), rtol=0.01)
     assert bank.modal_frequency(state) == pytest.approx(2.0, rel=0.01)
+
+
+def test_the_bound_has_converged_in_its_memory() -> None:
+    # The envs' 40 s of past against 60 s: the optimal forecast error of the realistic
+    # world's deck motion (sea state 6) changes by under 1 % of the motion at every horizon.
+    from ship_env.envs.config import TaskConfig
+    from ship_env.motion.covariance import field_autocovariance
+    from ship_env.motion.field import OPTIMAL_MEMORY_S
+    from ship_env.vessels.particulars import FLIGHT_DECK_SPOT
+
+    cfg = TaskConfig(world="realistic", sea_state=6, predictor="none").motion_config(FLIGHT_DECK_SPOT)
+    steps = list(cfg.horizon_steps)
+    memory = int(round(OPTIMAL_MEMORY_S / cfg.dt))
+    autocov, noise = field_autocovariance(cfg, int(1.5 * memory) + steps[-1])
+    errors = [FiniteMemoryWiener(autocov, noise, 4, steps, m) for m in (memory // 2, memory, int(1.5 * memory))]
+    pct = [100.0 * w.error_std / w.target_std for w in errors]
+    assert np.all(pct[1] - pct[2] < 1.0), (pct[1] - pct[2]).round(2)
+    assert np.any(pct[0] - pct[1] > 1.0)    # and memory matters: half of it is measurably worse
