@@ -53,21 +53,20 @@ draws depends on N or on the other envs.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 
 from ship_env.motion.config import MotionConfig
+from ship_env.motion.covariance import field_autocovariance, field_autocovariances, fixed_sea, sea_systems, sensor_noise
 from ship_env.motion.designs import DesignCache, point_names
-from ship_env.sea import SeaState, Spreading
+from ship_env.sea import SeaState
 from ship_env.sea.encounter import encounter_frequencies
-from ship_env.simulate import MeasurementModel, energy_quantile_range, folded_coefficients, spectral_bin_edges
+from ship_env.simulate import energy_quantile_range, folded_coefficients, spectral_bin_edges
 from ship_env.vessels.response import response_table
 
 __all__ = ["WaveFieldMotion", "SPECTRAL_COMPONENTS", "WARMUP_S", "BANK_WARMUP_S", "AVERAGE", "QUANTILE_GAIN",
-           "OPTIMAL_MEMORY_S", "OPTIMAL_BANK", "optimal_predictor", "optimal_bank", "SensorNoise", "sensor_noise",
-           "sea_systems", "fixed_sea"]
+           "OPTIMAL_MEMORY_S", "OPTIMAL_BANK", "optimal_predictor", "optimal_bank"]
 
 #: The task point's quantities every motion core gives, in this order: z m (up), vz m/s,
 #: roll rad, pitch rad.
@@ -674,83 +673,6 @@ class _Predictor:
                 getattr(self, name)[idle] = value
 
 
-@dataclass(frozen=True)
-class SensorNoise:
-    """The wave field's sensor noise per measured channel: white plus the coloured hull vibration.
-
-    ``y = truth + white_std e + vibration_std v``: e white, standard normal per sample; v
-    the unit-variance vibration process sampled every dt, its state (v, v') advancing as
-    ``x' = Ad x + w``, ``w ~ N(0, Qd)``, stationary std ``stationary_std`` (zeros, and
-    ``vibration_std`` zeros, without vibration: then ``white_std`` carries the whole R).
-    """
-
-    white_std: np.ndarray
-    vibration_std: np.ndarray
-    Ad: np.ndarray
-    Qd: np.ndarray
-    stationary_std: np.ndarray
-
-    def autocovariance(self, lags: int) -> np.ndarray:
-        """(lags, m, m) the noise's autocovariance E n(t + k) n(t)^T, k = 0 .. lags - 1 (diagonal)."""
-        m = self.white_std.size
-        out = np.zeros((lags, m, m))
-        diag = np.arange(m)
-        out[0, diag, diag] = self.white_std**2
-        if np.any(self.vibration_std):
-            P = np.diag(self.stationary_std**2)
-            corr = np.empty(lags)
-            for k in range(lags):  # (Ad^k P)[0, 0]: the vibration's own autocovariance
-                corr[k] = P[0, 0]
-                P = self.Ad @ P
-            out[:, diag, diag] += corr[:, None] * self.vibration_std**2
-        return out
-
-
-def sensor_noise(cfg: MotionConfig) -> SensorNoise:
-    """The sensors of ``cfg.measured``: the filter's white noise and, with ``cfg.vibration``, the vibration."""
-    sensors = MeasurementModel(cfg.measured, dt=cfg.dt).scaled(cfg.noise_scale)
-    disc = sensors.vibration_model.discretize(cfg.dt)
-    if cfg.vibration:
-        # The model has unit variance, so the stationary std of (v, v') is (1, w_v).
-        return SensorNoise(sensors.white_std.copy(), sensors.vibration_std.copy(), disc.Ad, disc.Qd,
-                           np.array([1.0, sensors.vibration_frequency]))
-    # White noise with the filter's whole R: the vibration's variance as white.
-    m = len(cfg.measured)
-    return SensorNoise(np.sqrt(np.diag(sensors.noise_covariance(cfg.dt))), np.zeros(m), disc.Ad, disc.Qd,
-                       np.zeros(2))
-
-
-def fixed_sea(cfg: MotionConfig) -> tuple[np.ndarray, np.ndarray]:
-    """A fixed sea's (sea_params, sea_extra) as :func:`sea_systems` takes them (``cfg.sea``, no range)."""
-    sea = cfg.sea
-    swell = (np.nan, np.nan, np.nan) if not sea.has_swell else \
-        (sea.swell_hs, sea.swell_peak_period, cfg.heading % 360.0 if cfg.swell_heading is None
-         else cfg.swell_heading % 360.0)
-    gamma = sea.gamma if sea.shape == "jonswap" else 1.0
-    return (np.array([sea.hs, sea.peak_period, cfg.heading % 360.0, cfg.speed], float),
-            np.array([gamma, *swell], float))
-
-
-def sea_systems(sea_params: np.ndarray, sea_extra: np.ndarray,
-                cfg: MotionConfig) -> list[tuple[SeaState, float, Spreading | None]]:
-    """An env's sea as its systems: the wind sea and, where there is one, the swell.
-
-    Each as (its SeaState, long-crested; its mean relative heading, deg; its spreading or
-    None for long-crested). ``sea_params`` (hs m, peak period s, heading deg, speed m/s)
-    and ``sea_extra`` (JONSWAP gamma or 1 for Bretschneider, swell Hs m, swell peak
-    period s, swell heading deg; NaN without swell) as :class:`WaveFieldMotion` holds them.
-    """
-    hs, tp, heading, _ = (float(v) for v in sea_params)
-    gamma, swell_hs, swell_tp, swell_heading = (float(v) for v in sea_extra)
-    wind = SeaState(hs, tp, shape="bretschneider" if gamma == 1.0 else "jonswap",
-                    gamma=1.0 if gamma == 1.0 else gamma)
-    systems = [(wind, heading, cfg.spreading)]
-    if not np.isnan(swell_hs):
-        swell = SeaState(swell_hs, swell_tp, shape="jonswap", gamma=3.3)
-        systems.append((swell, swell_heading, cfg.swell_spreading if cfg.spreading is not None else None))
-    return systems
-
-
 def check_motion_args(config: Any, n_envs: Any) -> int:
     """A motion core's arguments: a MotionConfig and N >= 1 (TypeError / ValueError otherwise)."""
     if not isinstance(config, MotionConfig):
@@ -795,7 +717,6 @@ def optimal_predictor(config: MotionConfig) -> Any:
     config (a few seconds to build; at most 16 kept).
     """
     from predictors.wiener import FiniteMemoryWiener
-    from ship_env.motion.covariance import field_autocovariance
 
     key = (config.vessel, config.sea, config.heading, config.speed, config.point, config.dt, config.horizons,
            config.measured, config.noise_scale, config.spreading, config.swell_spreading, config.swell_heading,
@@ -829,7 +750,6 @@ def optimal_bank(config: MotionConfig, speed: float, heading: float) -> Any:
     """
     from predictors.wiener import FiniteMemoryWiener, WienerBank
     from ship_env.motion.bank import sea_grid, with_modal_frequency
-    from ship_env.motion.covariance import field_autocovariances
 
     key = (config.vessel, config.nominal_sea, float(heading), float(speed), config.point, config.dt,
            config.horizons, config.measured, config.noise_scale, config.spreading, config.vibration)

@@ -314,7 +314,7 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
     H = len(horizons_s)
 
     for name in (n for n in record_names if n in wanted):
-        needs = _needed_warmup(record_predictor(name, dt, RECORD_CHANNELS, horizons_s, OUTPUTS))
+        needs = needed_warmup(record_predictor(name, dt, RECORD_CHANNELS, horizons_s, OUTPUTS))
         if warm * dt + 1e-9 < needs:
             raise ValueError(f"warmup = {warmup:g} s is shorter than the {needs:g} s {name} needs before its "
                              "first forecast: every row is scored on the same samples")
@@ -425,7 +425,7 @@ def forecast_benchmark(world: str = "ideal", *, sea_state: int | None = None, hs
             "measured_identical": identical, "rows": rows}
 
 
-def _needed_warmup(predictor: Any) -> float:
+def needed_warmup(predictor: Any) -> float:
     """s of record a predictor takes before its first forecast (its window, or identification)."""
     return max(float(getattr(predictor, "window", 0.0)), float(getattr(predictor, "identify_seconds", 0.0)))
 

@@ -141,7 +141,7 @@ def predict_record(record: Any, predictor: str, *, horizons: Sequence[float] = (
     ``mean_probability``, ``observed_fraction``, ``brier_score``), and under ``"_arrays"``
     (not JSON): ``time`` (T,), ``mean``, ``std`` (T, H, k), ``probability``, ``observed`` (T,).
     """
-    from ship_env.studies.forecasting import _needed_warmup, record_predictor
+    from ship_env.studies.forecasting import needed_warmup, record_predictor
 
     if predictor not in PREDICT_NAMES:
         raise ValueError(f"unknown predictor {predictor!r}; choose from {', '.join(PREDICT_NAMES)}")
@@ -165,7 +165,7 @@ def predict_record(record: Any, predictor: str, *, horizons: Sequence[float] = (
         source = "KalmanAdapter: the vessel model's steady-state filter in the given sea"
     else:
         model = record_predictor(predictor, dt, channels, horizons, channels)
-        needs = _needed_warmup(model)
+        needs = needed_warmup(model)
         if len(fed) * dt <= needs:
             raise ValueError(f"the record is {len(fed) * dt:g} s long; {predictor} needs more than {needs:g} s "
                              "before its first forecast")
