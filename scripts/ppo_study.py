@@ -111,7 +111,8 @@ VARIANTS = {
     "norm": Variant("observation normalization on (VecNormalize, folded into the saved model)",
                     normalize_obs=True),
     "raw": Variant("observation normalization off", normalize_obs=False),
-    "3m": Variant("3x the budget (3 M steps)", timesteps_factor=3, seeds=(0,)),
+    "2m": Variant("2x the budget (2 M steps in the ideal world)", timesteps_factor=2, seeds=(0,)),
+    "3m": Variant("3x the budget (3 M steps in the ideal world)", timesteps_factor=3, seeds=(0,)),
     "hold": Variant("the untrained policy commits with probability 0.02 per step (holds 5 s on average) instead "
                     "of 0.5", commit_prior=0.02),
     "gamma999": Variant("discount 0.999 instead of 0.99 (a 100 s horizon: waiting 1 s costs 1 % of the return "
@@ -127,6 +128,8 @@ VARIANTS = {
 }
 VARIANTS["bcppo"] = Variant("PPO (the project's settings) started from the behaviour clone ('bc') of the same seed",
                             init_from="bc")
+VARIANTS["base+1m"] = Variant("the base run trained 1 M steps more from its final model (2 M in all; a fresh "
+                              "rollout buffer, the learning rate is constant)", init_from="base", seeds=(0,))
 #: Behaviour cloning: samples (env steps of the rule in the training envs) and epochs.
 CLONE_SAMPLES = 200_000
 CLONE_EPOCHS = 10
@@ -200,7 +203,7 @@ def ensure_cloned(run: Path, config: TrainConfig, samples: int, epochs: int, log
     saved = run / "config.json"
     if (run / "model.zip").exists() and saved.exists():
         have = json.loads(saved.read_text())
-        if {k: have.get(k) for k in wanted} == wanted:
+        if all(have.get(k) == v for k, v in wanted.items() if k != "notes"):  # notes: what the fit said
             timing = run / "timing.json"
             return json.loads(timing.read_text()).get("train_s") if timing.exists() else None
     started = time.perf_counter()
@@ -394,7 +397,8 @@ def curves_table(per_world: dict[str, tuple[list[dict], list[dict], int]]) -> st
             for mark in marks:  # a mark no run reached stays empty
                 values = [r["curve"][mark] for r in members if mark in r["curve"]]
                 cells.append(f"{100 * float(np.mean(values)):.0f}" if len(values) == len(members) else "")
-            lines.append(f"| {name} | {label} | " + " | ".join(cells) + " |")
+            if any(cells):  # clones have no curve
+                lines.append(f"| {name} | {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -433,6 +437,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tables", type=Path, default=None, help="where to write ppo_*.md (default docs/tables; "
                                                                   "--quick: OUT/tables)")
     parser.add_argument("--no-tables", action="store_true", help="train and evaluate only")
+    parser.add_argument("--existing", action="store_true",
+                        help="train nothing: tabulate the runs already in --out (skipping the missing ones)")
     parser.add_argument("--quick", action="store_true", help="smoke test: 1,024 steps, seed 0, 8 episodes, SS5 only")
     args = parser.parse_args(argv)
 
@@ -443,6 +449,7 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or (ROOT / "results" / ("ppo_study_quick" if args.quick else "ppo_study"))
     tables = args.tables or (out / "tables" if args.quick else ROOT / "docs" / "tables")
     log: list[str] = []
+    skipped = 0  # --existing: runs not trained
     per_world: dict[str, tuple[list[dict], list[dict], int]] = {}
     for name in worlds:
         world = WORLDS[name]
@@ -458,12 +465,19 @@ def main(argv: list[str] | None = None) -> int:
                     continue  # the predictive rule reads the forecasts
                 for seed in seeds:
                     run = out / name / f"{variant_name}-{predictor}-s{seed}"
+                    if args.existing and not (run / "model.zip").exists():
+                        skipped += 1
+                        continue
                     config = run_config(world, variant, predictor, seed, timesteps, quick=args.quick)
                     if variant.init_from is not None:
                         start = out / name / f"{variant.init_from}-{predictor}-s{seed}"
-                        base = run_config(world, VARIANTS[variant.init_from], predictor, seed, timesteps, quick=args.quick)
-                        ensure_cloned(start, base, 2_048 if args.quick else CLONE_SAMPLES,
-                                      1 if args.quick else CLONE_EPOCHS, log)
+                        first = VARIANTS[variant.init_from]
+                        base = run_config(world, first, predictor, seed, timesteps, quick=args.quick)
+                        if first.clone:
+                            ensure_cloned(start, base, 2_048 if args.quick else CLONE_SAMPLES,
+                                          1 if args.quick else CLONE_EPOCHS, log)
+                        else:
+                            ensure_trained(start, base, log)
                         config.init_policy = str((start / "model.zip").resolve())
                     if variant.clone:
                         train_s = ensure_cloned(run, config, 2_048 if args.quick else CLONE_SAMPLES,
@@ -475,6 +489,8 @@ def main(argv: list[str] | None = None) -> int:
                             f"{'forecasts' if predictor == 'kalman' else 'no forecasts'}"
                     if variant.timesteps_factor != 1:
                         label += f" ({config.timesteps / 1e6:g} M steps)"
+                    if variant.init_from == "base":
+                        label += f" ({2 * config.timesteps / 1e6:g} M steps in all)"
                     runs.append({"label": label, "seed": seed, "counts": _by_code(rows, "ppo"), "train_s": train_s,
                                  "curve": _curve(run)})
         rules = evaluate(out / name / f"rules_{episodes}.json", world, episodes, agents=RULES)
@@ -487,6 +503,8 @@ def main(argv: list[str] | None = None) -> int:
         write_atomic(tables / "ppo_curves.md", curves_table(per_world))
         sys.stdout.write(summary_table(per_world))
         sys.stdout.write(f"\nwrote {', '.join(str(tables / f'ppo_{n}.md') for n in [*worlds, 'summary', 'curves'])}\n")
+    if skipped:
+        log.append(f"skipped {skipped} runs not trained yet (--existing)")
     for line in log:
         print(line, file=sys.stderr)
     return 0
