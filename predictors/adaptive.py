@@ -59,6 +59,7 @@ import numpy as np
 import scipy.linalg
 
 from ._checks import check_batch
+from ._grid import grid_hop
 from .forecast import KalmanPredictor
 from .modal import UpCrossingEstimator
 
@@ -352,20 +353,10 @@ class AdaptivePredictor:
 
     def _hop(self, p: np.ndarray) -> np.ndarray:
         """One step of the random walk on the grid (reflecting ends), along each axis:
-        p_i <- (1 - 2e) p_i + e (p_{i-1} + p_{i+1})."""
+        p_i <- (1 - 2e) p_i + e (p_{i-1} + p_{i+1}) (the one walk of predictors._grid)."""
         L, F = self.grid_shape
-        cells = (p if self._identity else p[:, self._cells.reshape(-1)]).reshape(-1, L, F)
-        for axis, e, size in ((2, self.hop_probability, F), (1, self.hs_hop_probability, L)):
-            if e <= 0 or size < 2:
-                continue
-            first, last = [slice(None)] * 3, [slice(None)] * 3
-            first[axis], last[axis] = slice(0, 1), slice(-1, None)
-            lo, hi = [slice(None)] * 3, [slice(None)] * 3
-            lo[axis], hi[axis] = slice(0, -1), slice(1, None)
-            left = np.concatenate([cells[tuple(first)], cells[tuple(lo)]], axis=axis)
-            right = np.concatenate([cells[tuple(hi)], cells[tuple(last)]], axis=axis)
-            cells = (1 - 2 * e) * cells + e * (left + right)
-        flat = cells.reshape(len(p), -1)
+        cells = p if self._identity else p[:, self._cells.reshape(-1)]
+        flat = grid_hop(cells, (L, F), self.hop_probability, self.hs_hop_probability)
         if self._identity:
             return flat
         out = np.empty_like(flat)

@@ -80,7 +80,7 @@ _SOURCE_DIGEST: list[str] = []
 _DESIGN_SOURCES = ("ship_env/motion/designs.py", "ship_env/motion/bank.py", "ship_env/motion/config.py",
                    "ship_env/checks.py", "ship_env/files.py", "ship_env/simulate.py", "ship_env/statespace.py",
                    "ship_env/sea", "ship_env/vessels", "ship_env/data",
-                   "predictors/_checks.py", "predictors/adaptive.py", "predictors/discretize.py",
+                   "predictors/_checks.py", "predictors/_grid.py", "predictors/adaptive.py", "predictors/discretize.py",
                    "predictors/forecast.py", "predictors/kalman.py", "predictors/modal.py")
 
 
